@@ -1,0 +1,72 @@
+"""MODEL.md §2: subject -> stature, mass and the link dimensions.
+
+Percentiles use a split normal through the population table's P5, P50 and P95:
+stature linear in the standard normal quantile z, mass linear in z in logarithms,
+with the lower half's spread from P5 and the upper half's from P95.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.special import ndtri
+
+from .data import constants as K
+from .data import table
+
+_POP = table("population")
+_SEG = table("segments")
+Z95: float = _POP["z_95"]
+
+LINKS = _SEG["links"]
+DIMS = _SEG["dimensions_per_stature"]
+
+
+def _split_normal(p50: float, p5: float, p95: float, z: np.ndarray) -> np.ndarray:
+    spread = np.where(z < 0, (p50 - p5) / Z95, (p95 - p50) / Z95)
+    return p50 + z * spread
+
+
+def from_percentile(sex: str, percentile: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """(stature m, mass kg) of the ``percentile`` (1-99) ``sex`` of the population table."""
+    row = _POP["sexes"][sex]
+    z = ndtri(np.asarray(percentile, dtype=float) / 100.0)
+    h = row["stature_m"]
+    m = row["mass_kg"]
+    stature = _split_normal(h["p50"], h["p5"], h["p95"], z)
+    mass = np.exp(_split_normal(np.log(m["p50"]), np.log(m["p5"]), np.log(m["p95"]), z))
+    return stature, mass
+
+
+@dataclass(frozen=True, slots=True)
+class Bodies:
+    """A batch of subjects: stature (m), mass (kg), body weight (N), each of shape (n,)."""
+
+    stature_m: np.ndarray
+    mass_kg: np.ndarray
+
+    @property
+    def body_weight_n(self) -> np.ndarray:
+        return self.mass_kg * K.G_M_PER_S2
+
+    def length_m(self, link: str) -> np.ndarray:
+        """Length of a link (hand_forearm, upper_arm, pelvis, upper_leg, lower_leg)."""
+        return LINKS[link]["length_per_stature"] * self.stature_m
+
+    def dimension_m(self, name: str) -> np.ndarray:
+        """Another body dimension of §2 (trunk_axis, shoulder_width, ...)."""
+        return DIMS[name] * self.stature_m
+
+    def weight_n(self, link: str) -> np.ndarray:
+        """Weight of a segment (N, positive)."""
+        return LINKS[link]["weight_per_body_weight"] * self.body_weight_n
+
+
+def com_fraction(link: str) -> float:
+    return float(LINKS[link]["com_fraction"])
+
+
+def population_table() -> dict[str, object]:
+    """The population table and the segment table in use, JSON-ready, with sources."""
+    return {"population": _POP, "segments": _SEG}

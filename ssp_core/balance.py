@@ -1,0 +1,120 @@
+"""MODEL.md §9: balance — support polygon, functional stability region, status.
+
+Plane geometry on a handful of points per task, done in plain Python floats (faster
+than numpy at this size). Polygons are counter-clockwise lists of (x, y) in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from .data import constants as K
+
+Point = tuple[float, float]
+
+STATUSES = ("acceptable", "critical", "unacceptable")
+
+
+def _cross(o: Point, a: Point, b: Point) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def convex_hull(points: Sequence[Point], eps: float = 1e-12) -> list[Point]:
+    """Counter-clockwise convex hull (Andrew's monotone chain), collinear points dropped."""
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return list(pts)
+    lower: list[Point] = []
+    for p in pts:
+        while len(lower) >= 2 and _cross(lower[-2], lower[-1], p) <= eps:
+            lower.pop()
+        lower.append(p)
+    upper: list[Point] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and _cross(upper[-2], upper[-1], p) <= eps:
+            upper.pop()
+        upper.append(p)
+    return lower[:-1] + upper[:-1]
+
+
+def area_centroid(poly: Sequence[Point]) -> Point:
+    """Centroid of the area of a simple polygon."""
+    a = cx = cy = 0.0
+    for i, p in enumerate(poly):
+        q = poly[(i + 1) % len(poly)]
+        w = p[0] * q[1] - q[0] * p[1]
+        a += w
+        cx += (p[0] + q[0]) * w
+        cy += (p[1] + q[1]) * w
+    a *= 0.5
+    return (cx / (6.0 * a), cy / (6.0 * a))
+
+
+def shrink(poly: Sequence[Point], factor: float) -> list[Point]:
+    """Each vertex v becomes c + factor (v - c), c the area centroid."""
+    c = area_centroid(poly)
+    return [(c[0] + factor * (v[0] - c[0]), c[1] + factor * (v[1] - c[1])) for v in poly]
+
+
+def signed_distance(poly: Sequence[Point], p: Point) -> float:
+    """Distance from ``p`` to the boundary of the convex CCW polygon, positive inside."""
+    best = math.inf
+    inside = True
+    for i, a in enumerate(poly):
+        b = poly[(i + 1) % len(poly)]
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        px, py = p[0] - a[0], p[1] - a[1]
+        length2 = ex * ex + ey * ey
+        t = min(1.0, max(0.0, (px * ex + py * ey) / length2))
+        best = min(best, math.hypot(px - t * ex, py - t * ey))
+        if ex * py - ey * px < 0.0:
+            inside = False
+    return best if inside else -best
+
+
+def contains(poly: Sequence[Point], p: Point, tol: float) -> bool:
+    """Whether ``p`` lies in the convex CCW polygon, boundary (within ``tol`` m) included."""
+    return signed_distance(poly, p) >= -tol
+
+
+@dataclass(frozen=True, slots=True)
+class Balance:
+    status: str
+    support_polygon_m: list[Point]
+    stability_region_m: list[Point]
+    margin_m: float
+
+
+def assess(
+    ankles: dict[str, Point],
+    feet_down: Sequence[str],
+    heel_m: float,
+    toe_m: float,
+    half_width_m: float,
+    cop: Point,
+    stature_m: float,
+) -> Balance:
+    """Balance of one task: the feet in ``feet_down`` stand on the floor; ``ankles`` are the
+    ankles' floor projections; ``heel_m`` / ``toe_m`` the foot's extent behind / in front."""
+    corners: list[Point] = []
+    for side in feet_down:
+        x, y = ankles[side]
+        corners += [
+            (x - half_width_m, y - heel_m), (x + half_width_m, y - heel_m),
+            (x + half_width_m, y + toe_m), (x - half_width_m, y + toe_m),
+        ]
+    polygon = convex_hull(corners, eps=1e-12 * stature_m * stature_m)
+    region = shrink(polygon, K.STABILITY_REGION_FACTOR)
+    if not all(math.isfinite(c) for c in cop):
+        return Balance("unacceptable", polygon, region, math.nan)
+    margin = signed_distance(polygon, cop)
+    tol = 1e-12 * stature_m  # the boundary is included, up to rounding
+    if contains(region, cop, tol):
+        status = "acceptable"
+    elif margin >= -tol:
+        status = "critical"
+    else:
+        status = "unacceptable"
+    return Balance(status, polygon, region, margin)

@@ -1,0 +1,81 @@
+"""MODEL.md §6: Chaffin's sagittal L5/S1 model, for a batch.
+
+One erector spinae equivalent 5 cm behind the disc, the abdominal pressure force
+(Chaffin's regression on the hip moment and hip angle, Freivalds et al. 1984) and,
+for loads that extend the trunk, the rectus abdominis 10 cm in front. The disc is
+tilted 40 deg plus the pelvic rotation from the horizontal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..data import constants as K
+
+
+@dataclass(frozen=True, slots=True)
+class L5S1:
+    compression_n: np.ndarray
+    shear_anterior_n: np.ndarray
+    shear_lateral_n: np.ndarray
+    erector_force_n: np.ndarray
+    rectus_force_n: np.ndarray
+    abdominal_force_n: np.ndarray
+    abdominal_pressure_pa: np.ndarray
+    extension_moment_nm: np.ndarray
+    lateral_bending_moment_nm: np.ndarray
+    twisting_moment_nm: np.ndarray
+    disc_tilt_deg: np.ndarray
+
+
+def hip_flexion_deg(mean_upper_leg_deg: np.ndarray, trunk_flexion_deg: np.ndarray) -> np.ndarray:
+    """theta_H = clamp(mean(alpha_u) - f, 0, 180): 0 standing erect."""
+    return np.clip(mean_upper_leg_deg - trunk_flexion_deg, 0.0, 180.0)
+
+
+def solve(
+    force_n: np.ndarray,
+    moment_nm: np.ndarray,
+    pelvic_rotation_deg: np.ndarray,
+    hip_moment_x_nm: np.ndarray,
+    hip_flexion: np.ndarray,
+) -> L5S1:
+    """Chaffin's model from the L5/S1 load (F, M: §1 convention, (n, 3)) and the hip-centre
+    load's X moment (N·m); angles in degrees."""
+    beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
+    zero = np.zeros_like(beta)
+    n_axis = np.stack([zero, np.sin(beta), np.cos(beta)], axis=-1)  # compression, up-forward
+    s_axis = np.stack([zero, np.cos(beta), -np.sin(beta)], axis=-1)  # anterior shear
+    E = -moment_nm[:, 0]  # extension demand
+    theta = np.radians(hip_flexion)
+
+    m_hip = np.maximum(0.0, -hip_moment_x_nm)
+    pressure = np.clip(
+        K.ABDOMINAL_COEFF_PA
+        * (K.ABDOMINAL_INTERCEPT - K.ABDOMINAL_HIP_SLOPE_PER_DEG * hip_flexion)
+        * m_hip**K.ABDOMINAL_EXPONENT,
+        0.0,
+        K.ABDOMINAL_PRESSURE_MAX_PA,
+    )
+    arm_a = K.ABDOMINAL_ARM_BASE_M + K.ABDOMINAL_ARM_SLOPE_M * np.sin(theta)
+    extending = E >= 0
+    # the abdominal moment never exceeds the demand; no abdominal force when E < 0
+    f_a = np.where(extending, np.minimum(pressure * K.ABDOMINAL_AREA_M2, np.maximum(E, 0.0) / arm_a), 0.0)
+    f_m = np.where(extending, (E - f_a * arm_a) / K.ERECTOR_ARM_M, 0.0)
+    f_r = np.where(extending, 0.0, -E / K.RECTUS_ARM_M)
+    compression = -np.einsum("ij,ij->i", force_n, n_axis) + f_m + f_r - f_a
+    return L5S1(
+        compression_n=compression,
+        shear_anterior_n=np.einsum("ij,ij->i", force_n, s_axis),
+        shear_lateral_n=force_n[:, 0].copy(),
+        erector_force_n=f_m,
+        rectus_force_n=f_r,
+        abdominal_force_n=f_a,
+        abdominal_pressure_pa=f_a / K.ABDOMINAL_AREA_M2,
+        extension_moment_nm=E,
+        lateral_bending_moment_nm=np.einsum("ij,ij->i", moment_nm, s_axis),
+        twisting_moment_nm=np.einsum("ij,ij->i", moment_nm, n_axis),
+        disc_tilt_deg=np.degrees(beta),
+    )

@@ -1,0 +1,163 @@
+"""Convex programs stated once in cvxpy, re-solved many times with Clarabel.
+
+cvxpy states each program readably with parameters (so it is DPP); we let it compile
+the program to Clarabel's data once, derive the affine map parameters -> (A, b) by
+probing the compiled data (the map is exactly affine for a DPP program), and then
+drive a single Clarabel solver with ``update()`` on the hot path. A re-solve costs
+one small matrix-vector product plus the bare Clarabel solve.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import clarabel
+import cvxpy as cp
+import numpy as np
+import scipy.sparse as sp
+
+# Clarabel statuses we accept as a solution (AlmostSolved meets the reduced tolerances).
+_ACCEPTED = {"Solved", "AlmostSolved"}
+
+# Iteration and time caps keep a pathological solve from hanging a request; the default
+# programs converge in 8-15 iterations.
+MAX_ITERATIONS = 100
+TIME_LIMIT_S = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class Solution:
+    """A solver's answer: ``status`` is Clarabel's status name, ``x`` the primal point."""
+
+    status: str
+    x: np.ndarray
+    iterations: int
+
+    @property
+    def ok(self) -> bool:
+        return self.status in _ACCEPTED
+
+
+def _settings() -> clarabel.DefaultSettings:
+    s = clarabel.DefaultSettings()
+    s.verbose = False
+    s.presolve_enable = False  # presolve may drop rows, which forbids update()
+    s.chordal_decomposition_enable = False
+    s.input_sparse_dropzeros = False  # keep the sparsity pattern fixed for update()
+    s.max_iter = MAX_ITERATIONS
+    s.time_limit = TIME_LIMIT_S
+    return s
+
+
+class CompiledProgram:
+    """A parametrised cvxpy problem with one vector variable, solved by Clarabel directly.
+
+    ``parameters`` fixes the order of the parameter vector ``p`` given to :meth:`solve`;
+    each parameter must be a scalar or a vector. Only ``A`` and ``b`` may depend on the
+    parameters (the objective must not), which :meth:`__init__` checks.
+    """
+
+    def __init__(
+        self,
+        problem: cp.Problem,
+        variable: cp.Variable,
+        parameters: Sequence[cp.Parameter],
+        probe: Sequence[float],
+    ) -> None:
+        if not problem.is_dpp():
+            raise ValueError("program must be DPP")
+        if len(problem.variables()) != 1:
+            raise ValueError("program must have exactly one (vector) variable")
+        self.n_vars = int(variable.size)
+        sizes = [int(p.size) for p in parameters]
+        self.n_params = sum(sizes)
+        p0 = np.asarray(probe, dtype=float)
+        if p0.shape != (self.n_params,):
+            raise ValueError("probe point has the wrong size")
+
+        def compile_at(p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, object]:
+            offset = 0
+            for par, k in zip(parameters, sizes, strict=True):
+                par.value = p[offset] if par.ndim == 0 else p[offset : offset + k]
+                offset += k
+            data, _, _ = problem.get_problem_data(cp.CLARABEL)
+            P = data["P"].toarray() if data.get("P") is not None else np.zeros((self.n_vars,) * 2)
+            return data["A"].toarray(), np.asarray(data["b"], float), P, np.asarray(data["c"], float), data["dims"]
+
+        A0, b0, P0, q0, dims = compile_at(p0)
+        dA, db = [], []
+        for k in range(self.n_params):
+            pk = p0.copy()
+            pk[k] += 1.0
+            Ak, bk, Pk, qk, _ = compile_at(pk)
+            if not (np.allclose(Pk, P0, atol=0, rtol=0) and np.array_equal(qk, q0)):
+                raise ValueError("the objective must not depend on the parameters")
+            dA.append(Ak - A0)
+            db.append(bk - b0)
+        self._dims = dims
+        mask = (A0 != 0) | np.any([d != 0 for d in dA], axis=0)
+        # CSC order: column-major over the mask.
+        cols, rows = np.nonzero(mask.T)
+        self._rows, self._cols = rows, cols
+        coef_A = np.stack([d[rows, cols] for d in dA], axis=1)  # (nnz, n_params)
+        self._A_coef = coef_A
+        self._A_base = A0[rows, cols] - coef_A @ p0
+        self._A_depends = bool(np.any(coef_A))
+        coef_b = np.stack(db, axis=1)  # (m, n_params)
+        self._b_coef = coef_b
+        self._b_base = b0 - coef_b @ p0
+        self.q = q0
+        self.P = sp.triu(sp.csc_matrix(P0), format="csc")
+        self._shape = A0.shape
+        cones: list[object] = []
+        if dims.zero:
+            cones.append(clarabel.ZeroConeT(dims.zero))
+        if dims.nonneg:
+            cones.append(clarabel.NonnegativeConeT(dims.nonneg))
+        if dims.soc or dims.exp or dims.psd or dims.p3d:
+            raise ValueError("only zero and nonnegative cones are supported")
+        self._cones = cones
+        self._last_A: np.ndarray | None = None
+        self._solver = clarabel.DefaultSolver(
+            self.P, self.q, self._matrix(self._A_values(p0)), self.rhs(p0), cones, _settings()
+        )
+        self._last_A = self._A_values(p0)
+
+    # -- the affine map ----------------------------------------------------------------
+    def _A_values(self, p: np.ndarray) -> np.ndarray:
+        return self._A_base + self._A_coef @ p
+
+    def _matrix(self, values: np.ndarray) -> sp.csc_matrix:
+        return sp.csc_matrix((values, (self._rows, self._cols)), shape=self._shape)
+
+    def rhs(self, p: np.ndarray) -> np.ndarray:
+        """Clarabel's ``b`` for the parameter vector ``p``."""
+        return self._b_base + self._b_coef @ p
+
+    # -- solving -----------------------------------------------------------------------------
+    def solve(self, p: np.ndarray) -> Solution:
+        """Solve at parameter vector ``p`` (order of the constructor's ``parameters``)."""
+        if self._A_depends:
+            values = self._A_values(p)
+            if self._last_A is None or not np.array_equal(values, self._last_A):
+                self._solver.update(A=values, b=self.rhs(p))
+                self._last_A = values
+            else:
+                self._solver.update(b=self.rhs(p))
+        else:
+            self._solver.update(b=self.rhs(p))
+        sol = self._solver.solve()
+        return Solution(str(sol.status), np.asarray(sol.x, dtype=float), int(sol.iterations))
+
+    def solve_with(self, p: np.ndarray, settings: clarabel.DefaultSettings) -> Solution:
+        """Solve once with other ``settings`` (a fresh solver; for tests and diagnostics)."""
+        solver = clarabel.DefaultSolver(
+            self.P, self.q, self._matrix(self._A_values(p)), self.rhs(p), self._cones, settings
+        )
+        sol = solver.solve()
+        return Solution(str(sol.status), np.asarray(sol.x, dtype=float), int(sol.iterations))
+
+    @staticmethod
+    def default_settings() -> clarabel.DefaultSettings:
+        return _settings()

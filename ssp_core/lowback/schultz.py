@@ -1,0 +1,247 @@
+"""MODEL.md §7: the Schultz-Andersson five-muscle-pair model at L4/L5.
+
+Ten muscle equivalents (five per side) and the disc (compression C, shears S_l, S_a)
+balance the L4/L5 load. The muscles' share is indeterminate; it is resolved by
+linear programs (Schultz & Andersson 1981; Bean, Chaffin & Schultz 1988):
+
+- minimum compression: minimise C with every muscle intensity F_i / A_i <= sigma_max;
+- minimum intensity (double LP): minimise sigma = max F_i / A_i, giving sigma*, then
+  minimise C with sigma <= sigma* (+ a tiny slack).
+
+Each LP's optimum may be a face rather than a point, so each answer is made unique by
+a small quadratic program: among the optimal points, the least sum of squared
+intensities. A polishing step then solves that QP's active set exactly, so that a
+left-right symmetric task gives symmetric forces to rounding and the moment balance
+holds to rounding, not just to the interior-point tolerance.
+
+Inside, the unknowns are the intensities u_i = F_i / A_i (N/cm²) and the moment balance
+is divided by D W² 10⁴, so the constraint matrix depends on the trunk only through the
+ratio D/W and the programs can be compiled once.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+
+from ..data import constants as K
+from ..data import table
+from .programs import CompiledProgram
+
+_M = table("muscles")
+MUSCLE_ORDER: tuple[str, ...] = tuple(_M["order"])
+MUSCLE_NAMES: tuple[str, ...] = tuple(
+    f"{side}_{name}" for side in ("right", "left") for name in MUSCLE_ORDER
+)
+N_MUSCLES = len(MUSCLE_NAMES)
+
+
+def _geometry() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per muscle (right five, then left five): area fraction, pull direction d (l, a, n),
+    centroid offsets (lateral/W, anterior/D); and the mirror permutation."""
+    frac, d, lat, ant = [], [], [], []
+    for sign in (1.0, -1.0):
+        for name in MUSCLE_ORDER:
+            m = _M["muscles"][name]
+            dl, da, dn = m["direction_lan"]
+            frac.append(m["area_per_depth_width"])
+            d.append((sign * dl, da, dn))
+            lat.append(sign * m["lateral_per_width"])
+            ant.append(m["anterior_per_depth"])
+    n = len(MUSCLE_ORDER)
+    mirror = np.r_[np.arange(n, 2 * n), np.arange(n)]
+    return np.array(frac), np.array(d), np.array(lat), np.array(ant), mirror
+
+
+AREA_FRACTION, DIRECTION, LATERAL, ANTERIOR, MIRROR = _geometry()
+
+# Moment of a unit intensity about L4/L5, per (D W² 10⁴): (p / W) x d * fraction, split into
+# the part independent of rho = D / W (G0) and the part proportional to it (G1).
+# p / W = (lateral, anterior * rho, 0).
+_G0 = (AREA_FRACTION * np.stack([np.zeros(N_MUSCLES), -LATERAL * DIRECTION[:, 2], LATERAL * DIRECTION[:, 1]])).copy()
+_G1 = (AREA_FRACTION * np.stack([ANTERIOR * DIRECTION[:, 2], np.zeros(N_MUSCLES), -ANTERIOR * DIRECTION[:, 0]])).copy()
+# Compression per unit intensity, per (D W 10⁴): C = R_n + D W 10⁴ * c @ u.
+_C = AREA_FRACTION * -DIRECTION[:, 2]
+
+
+def reference_trunk(stature_m: np.ndarray, mass_kg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Default trunk depth and width (m): the reference trunk scaled by √((m/70)/(H/1.75))."""
+    ref = _M["reference_trunk"]
+    k = np.sqrt((mass_kg / ref["mass_kg"]) / (stature_m / ref["stature_m"]))
+    return ref["depth_m"] * k, ref["width_m"] * k
+
+
+class _Programs:
+    """The three programs, compiled once per thread (a Clarabel solver is not re-entrant)."""
+
+    def __init__(self) -> None:
+        u = cp.Variable(N_MUSCLES, name="u")
+        z = cp.Variable(N_MUSCLES + 1, name="u_sigma")
+        rho = cp.Parameter(name="rho")
+        m = cp.Parameter(3, name="moment")
+        sigma = cp.Parameter(name="sigma")
+        kappa = cp.Parameter(name="kappa")
+        probe_m = [0.3, -0.2, 0.1]
+
+        def balance(x: cp.Expression) -> cp.Constraint:
+            return _G0 @ x + rho * (_G1 @ x) == m
+
+        # 1. least maximum intensity
+        zu, zs = z[:N_MUSCLES], z[N_MUSCLES]
+        self.min_sigma = CompiledProgram(
+            cp.Problem(cp.Minimize(zs), [balance(zu), zu >= 0, zu <= zs]),
+            z, [rho, m], [0.7, *probe_m],
+        )
+        # 2. least compression under an intensity cap
+        self.min_c = CompiledProgram(
+            cp.Problem(cp.Minimize(_C @ u), [balance(u), u >= 0, u <= sigma]),
+            u, [rho, m, sigma], [0.7, *probe_m, 50.0],
+        )
+        # 3. among points with compression <= kappa, least sum of squared intensities
+        self.unique = CompiledProgram(
+            cp.Problem(cp.Minimize(cp.sum_squares(u)), [balance(u), u >= 0, u <= sigma, _C @ u <= kappa]),
+            u, [rho, m, sigma, kappa], [0.7, *probe_m, 50.0, 3.0],
+        )
+
+
+_local = threading.local()
+
+
+def _programs() -> _Programs:
+    progs = getattr(_local, "programs", None)
+    if progs is None:
+        progs = _local.programs = _Programs()
+    return progs
+
+
+def _balance_matrix(rho: float) -> np.ndarray:
+    return _G0 + rho * _G1
+
+
+def _polish(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float, kappa: float) -> np.ndarray:
+    """The QP's exact solution on the active set read off the interior-point answer ``u``.
+
+    min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma. With the active bounds fixed and
+    the active compression row as an equality, the least-norm point of the remaining affine
+    set is the solution. It is accepted only if it is feasible and no worse than ``u``;
+    otherwise ``u`` is returned unchanged.
+    """
+    tol = 1e-6 * max(sigma, 1.0)
+    lo = u <= tol
+    hi = ~lo & (u >= sigma - tol)
+    free = ~(lo | hi)
+    fixed = np.where(hi, sigma, 0.0)
+    rows = [G]
+    rhs = [m - G @ fixed]
+    c_active = _C @ u >= kappa - 1e-6 * max(abs(kappa), 1e-3)
+    if c_active:
+        rows.append(_C[None, :])
+        rhs.append(np.array([kappa - _C @ fixed]))
+    E = np.vstack(rows)[:, free]
+    r = np.concatenate(rhs)
+    x = fixed.copy()
+    if free.any():
+        sol, *_ = np.linalg.lstsq(E, r, rcond=None)
+        x[free] = sol
+        if np.abs(E @ sol - r).max() > 1e-9 * max(np.abs(r).max(), 1.0):
+            return u  # the chosen active set admits no exact solution
+    elif np.abs(r).max() > 1e-12:
+        return u
+    slack = 1e-12 * max(sigma, 1.0)
+    feasible = x.min() >= -slack and x.max() <= sigma + slack and _C @ x <= kappa + slack
+    if not feasible or x @ x > u @ u * (1 + 1e-7) + 1e-18:
+        return u
+    return np.clip(x, 0.0, sigma)
+
+
+@dataclass(frozen=True, slots=True)
+class Distribution:
+    """One L4/L5 solution: muscle forces (N, order of MUSCLE_NAMES), disc loads (N)."""
+
+    status: str
+    muscles_n: np.ndarray
+    compression_n: float
+    shear_anterior_n: float
+    shear_lateral_n: float
+    intensity_n_per_cm2: float
+    exceeds_capacity: bool
+    max_force_residual_n: float
+    max_moment_residual_nm: float
+
+
+def _failed(status: str, exceeds: bool) -> Distribution:
+    nan = float("nan")
+    return Distribution(status, np.full(N_MUSCLES, nan), nan, nan, nan, nan, exceeds, 0.0, 0.0)
+
+
+def _report(
+    u: np.ndarray, R: np.ndarray, M: np.ndarray, depth_m: float, width_m: float, exceeds: bool, status: str
+) -> Distribution:
+    area_cm2 = AREA_FRACTION * depth_m * width_m * K.CM2_PER_M2
+    F = area_cm2 * u
+    F = np.where(np.abs(F) < K.ZERO_FORCE_N, 0.0, F)
+    pull = DIRECTION.T @ F  # resultant muscle force on the upper body, (l, a, n)
+    # Disc forces on the upper body: S_l l + S_a a + C n = R - pull.
+    S_l, S_a, C = R - pull
+    p = np.stack([LATERAL * width_m, ANTERIOR * depth_m, np.zeros(N_MUSCLES)], axis=1)
+    moment = np.cross(p, DIRECTION * F[:, None]).sum(axis=0)
+    return Distribution(
+        status=status,
+        muscles_n=F,
+        compression_n=float(C),
+        shear_anterior_n=float(-S_a),
+        shear_lateral_n=float(-S_l),
+        intensity_n_per_cm2=float(np.max(u)) if u.size else 0.0,
+        exceeds_capacity=exceeds,
+        max_force_residual_n=0.0,  # the disc forces are defined by the force balance
+        max_moment_residual_nm=float(np.abs(moment - M).max()),
+    )
+
+
+def distribute(
+    load_force_n: np.ndarray,
+    load_moment_nm: np.ndarray,
+    depth_m: float,
+    width_m: float,
+    intensity_cap_n_per_cm2: float,
+    body_weight_n: float,
+) -> tuple[Distribution, Distribution]:
+    """(minimum intensity, minimum compression) for one L4/L5 load.
+
+    ``load_force_n`` and ``load_moment_nm`` are the L4/L5 joint load (§1 convention) in
+    the local frame (lateral, anterior, axial). ``body_weight_n`` scales the uniqueness
+    tolerance (C <= C* + 1e-6 max(|C*|, BW)).
+    """
+    progs = _programs()
+    R = -np.asarray(load_force_n, dtype=float)  # the support the lower body must give
+    M = -np.asarray(load_moment_nm, dtype=float)
+    rho = depth_m / width_m
+    scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
+    m = M / (scale_c * width_m)
+    G = _balance_matrix(rho)
+    cap = intensity_cap_n_per_cm2
+
+    first = progs.min_sigma.solve(np.r_[rho, m])
+    if not first.ok:
+        return _failed(first.status, False), _failed(first.status, False)
+    sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
+    exceeds = sigma_star > cap
+    sigma_mi = sigma_star + K.DOUBLE_LP_SLACK * max(sigma_star, 1.0)
+    sigma_mc = sigma_mi if exceeds else cap
+
+    def solve_at(sigma: float) -> Distribution:
+        lp = progs.min_c.solve(np.r_[rho, m, sigma])
+        if not lp.ok:
+            return _failed(lp.status, exceeds)
+        c_star = R[2] + scale_c * float(_C @ lp.x)
+        kappa = float(_C @ lp.x) + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
+        qp = progs.unique.solve(np.r_[rho, m, sigma, kappa])
+        if not qp.ok:
+            return _failed(qp.status, exceeds)
+        u = _polish(np.clip(qp.x, 0.0, sigma), G, m, sigma, kappa)
+        return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
+
+    return solve_at(sigma_mi), solve_at(sigma_mc)
