@@ -22,7 +22,8 @@ from .errors import InvalidInput
 from .limits import VERDICTS, verdict_codes
 from .lowback import chaffin, schultz
 from .model import Task, TrunkSize, check_range
-from .posture import force_direction, warning_flags, WARNING_MESSAGES
+from .posture import WARNING_MESSAGES, force_direction, warning_flags
+from .vec import cross
 
 SIDES = ("right", "left")
 
@@ -137,11 +138,13 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
     link = linkage.build(bodies, post)
     st = statics.solve(bodies, link, inp.hand_force_n, inp.support)
     mean_thigh = 0.5 * (post.upper_leg_deg["right"] + post.upper_leg_deg["left"])
+    F5, M5 = st.joint("l5s1")
+    F4, M4 = st.joint("l4l5")
     l5 = chaffin.solve(
-        st.force_n["l5s1"],
-        st.moment_nm["l5s1"],
+        F5,
+        M5,
         link.pelvic_rotation_deg,
-        st.moment_nm["hip_center"][:, 0],
+        st.joint("hip_center")[1][:, 0],
         chaffin.hip_flexion_deg(mean_thigh, post.flexion_deg),
     )
 
@@ -151,23 +154,28 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
     n_ax /= np.linalg.norm(n_ax, axis=-1, keepdims=True)
     l_ax = link.shoulder_line - np.einsum("ij,ij->i", link.shoulder_line, n_ax)[:, None] * n_ax
     l_ax /= np.linalg.norm(l_ax, axis=-1, keepdims=True)
-    a_ax = np.cross(n_ax, l_ax)
+    a_ax = cross(n_ax, l_ax)
     frame = np.stack([l_ax, a_ax, n_ax], axis=1)  # (n, 3 axes, 3 comps)
-    load_F = np.einsum("ikj,ij->ik", frame, st.force_n["l4l5"])
-    load_M = np.einsum("ikj,ij->ik", frame, st.moment_nm["l4l5"])
+    load_F = np.einsum("ikj,ij->ik", frame, F4)
+    load_M = np.einsum("ikj,ij->ik", frame, M4)
 
     bw = bodies.body_weight_n
     flags = warning_flags(
-        post.flexion_deg, post.bend_deg, post.rotation_deg, link.upper_arm_dir, link.forearm_dir,
-        post.upper_leg_deg, post.lower_leg_deg,
+        post.flexion_deg,
+        post.bend_deg,
+        post.rotation_deg,
+        link.upper_arm_dir,
+        link.forearm_dir,
+        post.upper_leg_deg,
+        post.lower_leg_deg,
     )
     l5_code = verdict_codes(l5.compression_n, inp.action_n, inp.maximum_n)
 
     # Plain Python lists once for the whole batch: indexing them is cheaper than numpy.
     L = {name: getattr(l5, name).tolist() for name in l5.__dataclass_fields__}
     pos = {j: P[j].tolist() for j in statics.JOINTS}
-    frc = {j: st.force_n[j].tolist() for j in statics.JOINTS}
-    mom = {j: st.moment_nm[j].tolist() for j in statics.JOINTS}
+    frc = dict(zip(statics.JOINTS, st.force_n.transpose(1, 0, 2).tolist(), strict=True))
+    mom = dict(zip(statics.JOINTS, st.moment_nm.transpose(1, 0, 2).tolist(), strict=True))
     R = st.reaction_n.tolist()
     cop = st.cop_m.tolist()
     cog = st.cog_m.tolist()
@@ -198,8 +206,13 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
         )
         feet_down = SIDES if task.options.support == "both" else (task.options.support,)
         bal = balance_mod.assess(
-            {s: (ank[s][i][0], ank[s][i][1]) for s in SIDES}, feet_down,
-            heel[i], toe[i], half_w[i], (cop[i][0], cop[i][1]), H[i],
+            {s: (ank[s][i][0], ank[s][i][1]) for s in SIDES},
+            feet_down,
+            heel[i],
+            toe[i],
+            half_w[i],
+            (cop[i][0], cop[i][1]),
+            H[i],
         )
         share = {"right": fR[i], "left": 1.0 - fR[i]}
         feet = {
@@ -212,63 +225,73 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
         }
         horiz = math.hypot(R[i][0], R[i][1])
         l4_c = mi.compression_n
-        l4_code = -1 if not math.isfinite(l4_c) else (0 if l4_c < action[i] else 1 if l4_c <= maximum[i] else 2)
-        out.append({
-            "subject": {
-                "sex": task.subject.sex,
-                "percentile": task.subject.percentile,
-                "stature_m": H[i],
-                "mass_kg": mass[i],
-            },
-            "joints": {
-                j: {"position_m": pos[j][i], "force_n": frc[j][i], "moment_nm": mom[j][i]}
-                for j in statics.JOINTS
-            },
-            "low_back": {
-                "l5s1": {
-                    "compression_n": L["compression_n"][i],
-                    "shear_anterior_n": L["shear_anterior_n"][i],
-                    "shear_lateral_n": L["shear_lateral_n"][i],
-                    "erector_force_n": L["erector_force_n"][i],
-                    "rectus_force_n": L["rectus_force_n"][i],
-                    "abdominal_force_n": L["abdominal_force_n"][i],
-                    "abdominal_pressure_pa": L["abdominal_pressure_pa"][i],
-                    "extension_moment_nm": L["extension_moment_nm"][i],
-                    "lateral_bending_moment_nm": L["lateral_bending_moment_nm"][i],
-                    "twisting_moment_nm": L["twisting_moment_nm"][i],
-                    "disc_tilt_deg": L["disc_tilt_deg"][i],
-                    "verdict": VERDICTS[int(l5_code[i])],
+        l4_code = (
+            -1
+            if not math.isfinite(l4_c)
+            else (0 if l4_c < action[i] else 1 if l4_c <= maximum[i] else 2)
+        )
+        out.append(
+            {
+                "subject": {
+                    "sex": task.subject.sex,
+                    "percentile": task.subject.percentile,
+                    "stature_m": H[i],
+                    "mass_kg": mass[i],
                 },
-                "l4l5": {
-                    "min_intensity": _solution(mi),
-                    "min_compression": _solution(mc),
-                    "verdict": VERDICTS[l4_code] if l4_code >= 0 else None,
-                    "load_local": {"force_n": lF[i], "moment_nm": lM[i]},
-                    "trunk": {"depth_m": depth[i], "width_m": width[i]},
+                "joints": {
+                    j: {"position_m": pos[j][i], "force_n": frc[j][i], "moment_nm": mom[j][i]}
+                    for j in statics.JOINTS
                 },
-            },
-            "limits": {"action_n": action[i], "maximum_n": maximum[i]},
-            "ground": {"reaction_n": R[i], "free_moment_nm": Tz[i], "feet": feet},
-            "balance": {
-                "status": bal.status,
-                "center_of_pressure_m": cop[i],
-                "center_of_gravity_m": cog[i],
-                "support_polygon_m": [list(p) for p in bal.support_polygon_m],
-                "stability_region_m": [list(p) for p in bal.stability_region_m],
-                "margin_m": _num(bal.margin_m),
-                "load_share": share,
-                "friction_required": horiz / R[i][2],
-            },
-            "equilibrium": {
-                "max_force_residual_n": max(res_F[i], mi.max_force_residual_n, mc.max_force_residual_n),
-                "max_moment_residual_nm": max(res_M[i], mi.max_moment_residual_nm, mc.max_moment_residual_nm),
-            },
-            "warnings": [
-                {"code": code, "message": WARNING_MESSAGES[code].format(thr), "field": ptr}
-                for code, ptr, mask, thr in flag_rows
-                if mask[i]
-            ],
-        })
+                "low_back": {
+                    "l5s1": {
+                        "compression_n": L["compression_n"][i],
+                        "shear_anterior_n": L["shear_anterior_n"][i],
+                        "shear_lateral_n": L["shear_lateral_n"][i],
+                        "erector_force_n": L["erector_force_n"][i],
+                        "rectus_force_n": L["rectus_force_n"][i],
+                        "abdominal_force_n": L["abdominal_force_n"][i],
+                        "abdominal_pressure_pa": L["abdominal_pressure_pa"][i],
+                        "extension_moment_nm": L["extension_moment_nm"][i],
+                        "lateral_bending_moment_nm": L["lateral_bending_moment_nm"][i],
+                        "twisting_moment_nm": L["twisting_moment_nm"][i],
+                        "disc_tilt_deg": L["disc_tilt_deg"][i],
+                        "verdict": VERDICTS[int(l5_code[i])],
+                    },
+                    "l4l5": {
+                        "min_intensity": _solution(mi),
+                        "min_compression": _solution(mc),
+                        "verdict": VERDICTS[l4_code] if l4_code >= 0 else None,
+                        "load_local": {"force_n": lF[i], "moment_nm": lM[i]},
+                        "trunk": {"depth_m": depth[i], "width_m": width[i]},
+                    },
+                },
+                "limits": {"action_n": action[i], "maximum_n": maximum[i]},
+                "ground": {"reaction_n": R[i], "free_moment_nm": Tz[i], "feet": feet},
+                "balance": {
+                    "status": bal.status,
+                    "center_of_pressure_m": cop[i],
+                    "center_of_gravity_m": cog[i],
+                    "support_polygon_m": [list(p) for p in bal.support_polygon_m],
+                    "stability_region_m": [list(p) for p in bal.stability_region_m],
+                    "margin_m": _num(bal.margin_m),
+                    "load_share": share,
+                    "friction_required": horiz / R[i][2],
+                },
+                "equilibrium": {
+                    "max_force_residual_n": max(
+                        res_F[i], mi.max_force_residual_n, mc.max_force_residual_n
+                    ),
+                    "max_moment_residual_nm": max(
+                        res_M[i], mi.max_moment_residual_nm, mc.max_moment_residual_nm
+                    ),
+                },
+                "warnings": [
+                    {"code": code, "message": WARNING_MESSAGES[code].format(thr), "field": ptr}
+                    for code, ptr, mask, thr in flag_rows
+                    if mask[i]
+                ],
+            }
+        )
     return out
 
 
@@ -290,11 +313,22 @@ def l4l5_distribution(
     """The Schultz L4/L5 model alone for an L4/L5 load (§1 convention) in the local frame
     (lateral, anterior, axial): ``{"min_intensity": ..., "min_compression": ...}``."""
     F = np.array([check_range(v, -1e6, 1e6, f"force_n/{k}", "N") for k, v in enumerate(force_n)])
-    M = np.array([check_range(v, -1e6, 1e6, f"moment_nm/{k}", "N·m") for k, v in enumerate(moment_nm)])
+    M = np.array(
+        [check_range(v, -1e6, 1e6, f"moment_nm/{k}", "N·m") for k, v in enumerate(moment_nm)]
+    )
     if F.shape != (3,) or M.shape != (3,):
-        raise InvalidInput("/force_n" if F.shape != (3,) else "/moment_nm", "must have 3 components", "[lateral, anterior, axial]")
+        raise InvalidInput(
+            "/force_n" if F.shape != (3,) else "/moment_nm",
+            "must have 3 components",
+            "[lateral, anterior, axial]",
+        )
     trunk = TrunkSize(depth_m, width_m)
-    cap = check_range(intensity_cap_n_per_cm2, *K.INTENSITY_CAP_RANGE_N_PER_CM2, "intensity_cap_n_per_cm2", "N/cm²")
+    cap = check_range(
+        intensity_cap_n_per_cm2,
+        *K.INTENSITY_CAP_RANGE_N_PER_CM2,
+        "intensity_cap_n_per_cm2",
+        "N/cm²",
+    )
     mi, mc = schultz.distribute(F, M, trunk.depth_m, trunk.width_m, cap, K.STANDALONE_BODY_WEIGHT_N)
     return {"min_intensity": _solution(mi), "min_compression": _solution(mc)}
 

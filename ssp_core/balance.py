@@ -102,8 +102,10 @@ def assess(
     for side in feet_down:
         x, y = ankles[side]
         corners += [
-            (x - half_width_m, y - heel_m), (x + half_width_m, y - heel_m),
-            (x + half_width_m, y + toe_m), (x - half_width_m, y + toe_m),
+            (x - half_width_m, y - heel_m),
+            (x + half_width_m, y - heel_m),
+            (x + half_width_m, y + toe_m),
+            (x - half_width_m, y + toe_m),
         ]
     polygon = convex_hull(corners, eps=1e-12 * stature_m * stature_m)
     region = shrink(polygon, K.STABILITY_REGION_FACTOR)

@@ -50,14 +50,15 @@ def pelvic_rotation_deg(flexion_deg: np.ndarray) -> np.ndarray:
 
 
 def build(bodies: Bodies, p: PostureArrays) -> Linkage:
-    H = bodies.stature_m[:, None]
     n = bodies.stature_m.shape[0]
     t, line = trunk_axes(p.flexion_deg, p.bend_deg, p.rotation_deg)
     rho = pelvic_rotation_deg(p.flexion_deg)
     rr = np.radians(rho)
 
     hip_center = np.zeros((n, 3))
-    l5s1 = hip_center + bodies.length_m("pelvis")[:, None] * np.stack([np.zeros(n), np.sin(rr), np.cos(rr)], axis=-1)
+    l5s1 = hip_center + bodies.length_m("pelvis")[:, None] * np.stack(
+        [np.zeros(n), np.sin(rr), np.cos(rr)], axis=-1
+    )
     shoulder_center = hip_center + bodies.dimension_m("trunk_axis")[:, None] * t
     half_shoulders = 0.5 * bodies.dimension_m("shoulder_width")[:, None] * line
     along = shoulder_center - l5s1
@@ -74,17 +75,27 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
     half_hips = 0.5 * bodies.dimension_m("hip_width")
     for side, sign in (("right", RIGHT), ("left", LEFT)):
         shoulder = shoulder_center + sign * half_shoulders
-        upper_dir[side] = limb_direction(p.upper_arm_vertical_deg[side], p.upper_arm_horizontal_deg[side], sign)
-        fore_dir[side] = limb_direction(p.forearm_vertical_deg[side], p.forearm_horizontal_deg[side], sign)
+        upper_dir[side] = limb_direction(
+            p.upper_arm_vertical_deg[side], p.upper_arm_horizontal_deg[side], sign
+        )
+        fore_dir[side] = limb_direction(
+            p.forearm_vertical_deg[side], p.forearm_horizontal_deg[side], sign
+        )
         elbow = shoulder + bodies.length_m("upper_arm")[:, None] * upper_dir[side]
         grip = elbow + bodies.length_m("hand_forearm")[:, None] * fore_dir[side]
         hip = hip_center + np.stack([sign * half_hips, np.zeros(n), np.zeros(n)], axis=-1)
         knee = hip - bodies.length_m("upper_leg")[:, None] * leg_direction(p.upper_leg_deg[side])
         ankle = knee - bodies.length_m("lower_leg")[:, None] * leg_direction(p.lower_leg_deg[side])
-        pts.update({
-            f"{side}_shoulder": shoulder, f"{side}_elbow": elbow, f"{side}_hand": grip,
-            f"{side}_hip": hip, f"{side}_knee": knee, f"{side}_ankle": ankle,
-        })
+        pts.update(
+            {
+                f"{side}_shoulder": shoulder,
+                f"{side}_elbow": elbow,
+                f"{side}_hand": grip,
+                f"{side}_hip": hip,
+                f"{side}_knee": knee,
+                f"{side}_ankle": ankle,
+            }
+        )
 
     # §4.5: floor under the lower ankle, origin midway between the ankles' projections.
     ankle_h = bodies.dimension_m("ankle_height")

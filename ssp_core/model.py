@@ -39,7 +39,9 @@ def check_range(value: Any, lo: float, hi: float, name: str, unit: str = "") -> 
 
 def _choice(value: Any, options: tuple[str, ...], name: str) -> str:
     if value not in options:
-        raise InvalidInput(f"/{name}", f"{value!r} is not accepted", " | ".join(options))
+        raise InvalidInput(
+            f"/{name}" if name else "", f"{value!r} is not accepted", " | ".join(options)
+        )
     return str(value)
 
 
@@ -161,7 +163,9 @@ class HandLoad:
 
     def __post_init__(self) -> None:
         object.__setattr__(
-            self, "magnitude_n", check_range(self.magnitude_n, 0.0, K.HAND_LOAD_MAX_N, "magnitude_n", "N")
+            self,
+            "magnitude_n",
+            check_range(self.magnitude_n, 0.0, K.HAND_LOAD_MAX_N, "magnitude_n", "N"),
         )
         object.__setattr__(
             self,
@@ -195,7 +199,9 @@ class Limits:
             self, "action_n", check_range(self.action_n, 0.0, K.CUSTOM_LIMIT_MAX_N, "action_n", "N")
         )
         object.__setattr__(
-            self, "maximum_n", check_range(self.maximum_n, 0.0, K.CUSTOM_LIMIT_MAX_N, "maximum_n", "N")
+            self,
+            "maximum_n",
+            check_range(self.maximum_n, 0.0, K.CUSTOM_LIMIT_MAX_N, "maximum_n", "N"),
         )
         if not 0.0 < self.action_n < self.maximum_n:
             raise InvalidInput(
@@ -262,28 +268,30 @@ class Task:
     def from_dict(cls, d: Mapping[str, Any]) -> Task:
         """Build a task from the JSON shape of the HTTP API (``POST /v1/analyses``)."""
         d = _mapping(d)
+        s = _mapping(_require(d, "subject"), "subject")
         with located("/subject"):
-            s = _mapping(_require(d, "subject"))
             subject = Subject(
                 sex=_require(s, "sex"),
                 percentile=s.get("percentile"),
                 stature_m=s.get("stature_m"),
                 mass_kg=s.get("mass_kg"),
             )
+        p = _mapping(_require(d, "posture"), "posture")
         with located("/posture"):
-            p = _mapping(_require(d, "posture"))
+            t = _mapping(_require(p, "trunk"), "trunk")
             with located("/trunk"):
-                t = _mapping(_require(p, "trunk"))
                 trunk = Trunk(**{k: _require(t, k) for k in Trunk.__dataclass_fields__})
             sides = {}
             for name in SIDES:
+                sd = _mapping(_require(p, name), name)
                 with located(f"/{name}"):
-                    sd = _mapping(_require(p, name))
                     segs = {}
                     for seg in ("upper_arm", "forearm"):
+                        g = _mapping(_require(sd, seg), seg)
                         with located(f"/{seg}"):
-                            g = _mapping(_require(sd, seg))
-                            segs[seg] = Segment(_require(g, "vertical_deg"), _require(g, "horizontal_deg"))
+                            segs[seg] = Segment(
+                                _require(g, "vertical_deg"), _require(g, "horizontal_deg")
+                            )
                     sides[name] = Side(
                         segs["upper_arm"],
                         segs["forearm"],
@@ -292,19 +300,19 @@ class Task:
                     )
             posture = Posture(trunk, sides["right"], sides["left"])
         loads: dict[str, HandLoad | None] = {"right": None, "left": None}
+        h = _mapping(d.get("hand_loads") or {}, "hand_loads")
         with located("/hand_loads"):
-            h = _mapping(d.get("hand_loads") or {})
             for name in SIDES:
                 if h.get(name) is not None:
+                    hl = _mapping(h[name], name)
                     with located(f"/{name}"):
-                        hl = _mapping(h[name])
                         loads[name] = HandLoad(
                             _require(hl, "magnitude_n"),
                             _require(hl, "vertical_deg"),
                             _require(hl, "horizontal_deg"),
                         )
+        o = _mapping(d.get("options") or {}, "options")
         with located("/options"):
-            o = _mapping(d.get("options") or {})
             kwargs: dict[str, Any] = {}
             lim = o.get("limits")
             if lim is not None:
@@ -315,8 +323,8 @@ class Task:
                         else Limits(_require(_mapping(lim), "action_n"), _require(lim, "maximum_n"))
                     )
             if o.get("trunk") is not None:
+                tr = _mapping(o["trunk"], "trunk")
                 with located("/trunk"):
-                    tr = _mapping(o["trunk"])
                     kwargs["trunk"] = TrunkSize(_require(tr, "depth_m"), _require(tr, "width_m"))
             if o.get("intensity_cap_n_per_cm2") is not None:
                 kwargs["intensity_cap_n_per_cm2"] = o["intensity_cap_n_per_cm2"]

@@ -9,11 +9,14 @@ from __future__ import annotations
 import numpy as np
 
 from .data import constants as K
+from .vec import cross
 
 RIGHT, LEFT = 1.0, -1.0
 
 
-def trunk_axes(flexion_deg: np.ndarray, bend_deg: np.ndarray, rotation_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def trunk_axes(
+    flexion_deg: np.ndarray, bend_deg: np.ndarray, rotation_deg: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """(t, l): the trunk axis (hip centre -> shoulder centre) and the shoulder line (to the right).
 
     t = (sin b, cos b cos f, cos b sin f); l0 = X minus its t component, normalised
@@ -27,7 +30,7 @@ def trunk_axes(flexion_deg: np.ndarray, bend_deg: np.ndarray, rotation_deg: np.n
     l0[:, 0] = 1.0
     l0 -= t[:, :1] * t
     l0 /= np.linalg.norm(l0, axis=-1, keepdims=True)
-    a0 = np.cross(t, l0)
+    a0 = cross(t, l0)
     shoulder_line = np.cos(r)[:, None] * l0 + np.sin(r)[:, None] * a0
     return t, shoulder_line
 
@@ -79,12 +82,54 @@ def warning_flags(
     for side in ("right", "left"):
         # included angle between elbow -> shoulder (-upper) and elbow -> grip (forearm)
         cos_incl = -np.einsum("ij,ij->i", upper_arm[side], forearm[side])
-        flags.append(("elbow_angle_small", f"/posture/{side}/forearm", cos_incl > cos_min, K.WARN_ELBOW_INCLUDED_MIN_DEG))
+        flags.append(
+            (
+                "elbow_angle_small",
+                f"/posture/{side}/forearm",
+                cos_incl > cos_min,
+                K.WARN_ELBOW_INCLUDED_MIN_DEG,
+            )
+        )
         kappa = upper_leg_deg[side] - lower_leg_deg[side]
         ptr = f"/posture/{side}/lower_leg_deg"
-        flags.append(("knee_flexion_large", ptr, kappa > K.WARN_KNEE_FLEXION_MAX_DEG, K.WARN_KNEE_FLEXION_MAX_DEG))
-        flags.append(("knee_hyperextended", ptr, kappa < K.WARN_KNEE_HYPEREXTENSION_DEG, K.WARN_KNEE_HYPEREXTENSION_DEG))
-    flags.append(("lateral_bend_large", "/posture/trunk/lateral_bend_deg", np.abs(bend_deg) > K.WARN_LATERAL_BEND_DEG, K.WARN_LATERAL_BEND_DEG))
-    flags.append(("axial_rotation_large", "/posture/trunk/axial_rotation_deg", np.abs(rotation_deg) > K.WARN_AXIAL_ROTATION_DEG, K.WARN_AXIAL_ROTATION_DEG))
-    flags.append(("trunk_flexion_large", "/posture/trunk/flexion_deg", flexion_deg > K.WARN_TRUNK_FLEXION_DEG, K.WARN_TRUNK_FLEXION_DEG))
+        flags.append(
+            (
+                "knee_flexion_large",
+                ptr,
+                kappa > K.WARN_KNEE_FLEXION_MAX_DEG,
+                K.WARN_KNEE_FLEXION_MAX_DEG,
+            )
+        )
+        flags.append(
+            (
+                "knee_hyperextended",
+                ptr,
+                kappa < K.WARN_KNEE_HYPEREXTENSION_DEG,
+                K.WARN_KNEE_HYPEREXTENSION_DEG,
+            )
+        )
+    flags.append(
+        (
+            "lateral_bend_large",
+            "/posture/trunk/lateral_bend_deg",
+            np.abs(bend_deg) > K.WARN_LATERAL_BEND_DEG,
+            K.WARN_LATERAL_BEND_DEG,
+        )
+    )
+    flags.append(
+        (
+            "axial_rotation_large",
+            "/posture/trunk/axial_rotation_deg",
+            np.abs(rotation_deg) > K.WARN_AXIAL_ROTATION_DEG,
+            K.WARN_AXIAL_ROTATION_DEG,
+        )
+    )
+    flags.append(
+        (
+            "trunk_flexion_large",
+            "/posture/trunk/flexion_deg",
+            flexion_deg > K.WARN_TRUNK_FLEXION_DEG,
+            K.WARN_TRUNK_FLEXION_DEG,
+        )
+    )
     return flags

@@ -1,9 +1,12 @@
-"""MODEL.md §5: static equilibrium of the link model, for a batch.
+"""MODEL.md §5 and §10: static equilibrium of the link model, and its audit, for a batch.
 
-Joint loads follow the convention of §1: the resultant force F and moment M (about the
-joint centre) of everything on the far side of the joint from the ground. Arms and trunk
-accumulate from the hands inward; the legs from each foot upward, starting from that
-foot's share of the ground reaction.
+The body is a set of *items* — each segment's weight at its centre of mass, each hand
+load at its grip, each foot's share of the ground reaction (with its free moment). A
+joint's load (§1) is the resultant of the items beyond it: the hand side for the arms
+and trunk; minus the leg chain below (foot and its reaction) for a hip, knee or ankle.
+Writing that as an incidence matrix (joints x items) makes every joint load one matrix
+product over the batch. The audit (§10) checks the equilibrium of the whole body and of
+every segment as a free body, from the reported joint loads.
 """
 
 from __future__ import annotations
@@ -15,8 +18,7 @@ import numpy as np
 from .anthropometry import Bodies
 from .data import constants as K
 from .linkage import SIDES, Linkage
-
-Z = np.array([0.0, 0.0, 1.0])
+from .vec import cross, dot
 
 #: the order in which joints are reported
 JOINTS = (
@@ -25,13 +27,81 @@ JOINTS = (
     "l4l5", "l5s1", "hip_center",
     "right_hip", "right_knee", "right_ankle",
     "left_hip", "left_knee", "left_ankle",
-)
+)  # fmt: skip
+
+_LIMBS = ("hand_forearm", "upper_arm", "upper_leg", "lower_leg", "foot")
+#: segments with weight, keyed as the linkage's centres of mass and the segment table
+SEGMENTS = (*(f"{s}_{limb}" for s in SIDES for limb in _LIMBS), "trunk", "pelvis")
+LOADS = ("right_load", "left_load")
+REACTIONS = ("right_reaction", "left_reaction")
+ITEMS = (*SEGMENTS, *LOADS, *REACTIONS)
+_I = {name: k for k, name in enumerate(ITEMS)}
+_J = {name: j for j, name in enumerate(JOINTS)}
+
+
+def _beyond() -> np.ndarray:
+    """Incidence (joints x items): +1 for items beyond a joint, -1 for the chain below a leg joint."""
+    S = np.zeros((len(JOINTS), len(ITEMS)))
+    upper: list[str] = ["trunk"]
+    for s in SIDES:
+        arm = [f"{s}_load"]
+        for joint, seg in (("hand", None), ("elbow", "hand_forearm"), ("shoulder", "upper_arm")):
+            if seg:
+                arm.append(f"{s}_{seg}")
+            S[_J[f"{s}_{joint}"], [_I[k] for k in arm]] = 1.0
+        upper += arm
+        leg = [f"{s}_reaction", f"{s}_foot"]
+        for joint, seg in (("ankle", None), ("knee", "lower_leg"), ("hip", "upper_leg")):
+            if seg:
+                leg.append(f"{s}_{seg}")
+            S[_J[f"{s}_{joint}"], [_I[k] for k in leg]] = -1.0
+    for joint, extra in (("l4l5", []), ("l5s1", []), ("hip_center", ["pelvis"])):
+        S[_J[joint], [_I[k] for k in upper + extra]] = 1.0
+    return S
+
+
+def _free_bodies() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """Each segment as a free body: (names, joints incidence, items incidence).
+
+    At a joint the far part acts on the near part with +load; the near part on the far
+    part with -load. So a body gets +load at the joints where it is the near part and
+    -load where it is the far part, plus its own items.
+    """
+    bodies: list[tuple[str, dict[str, float], list[str]]] = []
+    for s in SIDES:
+        bodies += [
+            (f"{s}_forearm", {f"{s}_hand": 1, f"{s}_elbow": -1}, [f"{s}_hand_forearm"]),
+            (f"{s}_upper_arm", {f"{s}_elbow": 1, f"{s}_shoulder": -1}, [f"{s}_upper_arm"]),
+            (f"{s}_thigh", {f"{s}_hip": 1, f"{s}_knee": -1}, [f"{s}_upper_leg"]),
+            (f"{s}_shank", {f"{s}_knee": 1, f"{s}_ankle": -1}, [f"{s}_lower_leg"]),
+            (f"{s}_foot", {f"{s}_ankle": 1}, [f"{s}_foot", f"{s}_reaction"]),
+        ]
+    bodies += [
+        ("trunk", {"right_shoulder": 1, "left_shoulder": 1, "l4l5": -1}, ["trunk"]),
+        ("lumbar", {"l4l5": 1, "l5s1": -1}, []),
+        ("pelvis", {"l5s1": 1, "hip_center": -1}, ["pelvis"]),
+        ("hips", {"hip_center": 1, "right_hip": -1, "left_hip": -1}, []),
+    ]
+    B = np.zeros((len(bodies), len(JOINTS)))
+    A = np.zeros((len(bodies), len(ITEMS)))
+    for b, (_, joints, items) in enumerate(bodies):
+        for j, sign in joints.items():
+            B[b, _J[j]] = sign
+        A[b, [_I[k] for k in items]] = 1.0
+    # hand loads act on the hands, which are the forearms' far ends: the hand "joint"
+    # load is the hand load itself, so each forearm also carries its load item through
+    # the hand joint; nothing more is needed.
+    return tuple(b[0] for b in bodies), B, A
+
+
+BEYOND = _beyond()
+FREE_BODIES, _B, _A = _free_bodies()
 
 
 @dataclass(frozen=True, slots=True)
 class Statics:
-    force_n: dict[str, np.ndarray]  # joint -> (n, 3)
-    moment_nm: dict[str, np.ndarray]  # joint -> (n, 3), about the joint
+    force_n: np.ndarray  # (n, joints, 3), order JOINTS
+    moment_nm: np.ndarray  # (n, joints, 3), about each joint
     reaction_n: np.ndarray  # total ground reaction (n, 3)
     cop_m: np.ndarray  # centre of pressure (n, 2)
     free_moment_nm: np.ndarray  # T_z (n,)
@@ -42,130 +112,79 @@ class Statics:
     max_force_residual_n: np.ndarray  # (n,)
     max_moment_residual_nm: np.ndarray  # (n,)
 
-
-def _weights(bodies: Bodies) -> dict[str, np.ndarray]:
-    """Gravity force (n, 3) of each segment, keyed as the linkage's centres of mass."""
-    out = {}
-    for side in SIDES:
-        for link in ("hand_forearm", "upper_arm", "upper_leg", "lower_leg", "foot"):
-            out[f"{side}_{link}"] = -bodies.weight_n(link)[:, None] * Z
-    out["trunk"] = -bodies.weight_n("trunk")[:, None] * Z
-    out["pelvis"] = -bodies.weight_n("pelvis")[:, None] * Z
-    return out
+    def joint(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(F, M) of one joint, each (n, 3)."""
+        j = _J[name]
+        return self.force_n[:, j], self.moment_nm[:, j]
 
 
-def _about(point: np.ndarray, items: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
-    """Resultant (F, M about ``point``) of forces given as (application point, force)."""
-    F = sum(f for _, f in items)
-    M = sum(np.cross(r - point, f) for r, f in items)
-    return F, M  # type: ignore[return-value]
-
-
-def solve(bodies: Bodies, link: Linkage, hand_force_n: dict[str, np.ndarray], support: np.ndarray) -> Statics:
-    """Every joint load, the ground reaction and its split.
+def solve(
+    bodies: Bodies, link: Linkage, hand_force_n: dict[str, np.ndarray], support: np.ndarray
+) -> Statics:
+    """Every joint load, the ground reaction and its split, and the equilibrium audit.
 
     ``hand_force_n`` maps a side to the force on that hand (n, 3); ``support`` holds
     "both", "right" or "left" per task.
     """
-    P, C = link.points, link.coms
-    W = _weights(bodies)
-    F: dict[str, np.ndarray] = {}
-    M: dict[str, np.ndarray] = {}
+    n = bodies.stature_m.shape[0]
+    P = link.points
+    weight = np.stack([bodies.weight_n(seg.split("_", 1)[1] if seg.startswith(SIDES) else seg)
+                       for seg in SEGMENTS], axis=1)  # fmt: skip
+    r = np.empty((n, len(ITEMS), 3))
+    F = np.zeros((n, len(ITEMS), 3))
+    tau = np.zeros((n, len(ITEMS), 3))
+    for k, seg in enumerate(SEGMENTS):
+        r[:, k] = link.coms[seg]
+    F[:, : len(SEGMENTS), 2] = -weight
+    for s in SIDES:
+        r[:, _I[f"{s}_load"]] = P[f"{s}_hand"]
+        F[:, _I[f"{s}_load"]] = hand_force_n[s]
 
-    # Arms, from the grip inward.
-    for side in SIDES:
-        grip, elbow, shoulder = P[f"{side}_hand"], P[f"{side}_elbow"], P[f"{side}_shoulder"]
-        F[f"{side}_hand"] = hand_force_n[side]
-        M[f"{side}_hand"] = np.zeros_like(grip)
-        fa, ua = f"{side}_hand_forearm", f"{side}_upper_arm"
-        F[f"{side}_elbow"] = F[f"{side}_hand"] + W[fa]
-        M[f"{side}_elbow"] = np.cross(grip - elbow, F[f"{side}_hand"]) + np.cross(C[fa] - elbow, W[fa])
-        F[f"{side}_shoulder"] = F[f"{side}_elbow"] + W[ua]
-        M[f"{side}_shoulder"] = (
-            M[f"{side}_elbow"] + np.cross(elbow - shoulder, F[f"{side}_elbow"]) + np.cross(C[ua] - shoulder, W[ua])
-        )
-
-    # Trunk: everything above L4/L5 is both arms and the whole trunk segment.
-    l4, l5, hc = P["l4l5"], P["l5s1"], P["hip_center"]
-    F["l4l5"] = F["right_shoulder"] + F["left_shoulder"] + W["trunk"]
-    M["l4l5"] = np.cross(C["trunk"] - l4, W["trunk"])
-    for side in SIDES:
-        M["l4l5"] = M["l4l5"] + M[f"{side}_shoulder"] + np.cross(P[f"{side}_shoulder"] - l4, F[f"{side}_shoulder"])
-    F["l5s1"] = F["l4l5"]
-    M["l5s1"] = M["l4l5"] + np.cross(l4 - l5, F["l4l5"])
-    F["hip_center"] = F["l5s1"] + W["pelvis"]
-    M["hip_center"] = M["l5s1"] + np.cross(l5 - hc, F["l5s1"]) + np.cross(C["pelvis"] - hc, W["pelvis"])
-
-    # Whole body: weights and hand loads about the origin.
-    external = [(C[k], W[k]) for k in W] + [(P[f"{s}_hand"], hand_force_n[s]) for s in SIDES]
-    origin = np.zeros_like(hc)
-    total_F, total_M = _about(origin, external)
+    # Whole body (§5): the reaction balances the weights and hand loads about the origin.
+    known = slice(0, len(SEGMENTS) + len(LOADS))
+    total_F = F[:, known].sum(axis=1)
+    total_M = cross(r[:, known], F[:, known]).sum(axis=1)
     R = -total_F
-    bw = bodies.body_weight_n
-    lifted = R[:, 2] < K.LIFT_OFF_FRACTION_BW * bw
-    with np.errstate(divide="ignore", invalid="ignore"):
-        Rz = np.where(lifted, np.nan, R[:, 2])
-        cop = np.stack([total_M[:, 1] / Rz, -total_M[:, 0] / Rz], axis=-1)
+    lifted = R[:, 2] < K.LIFT_OFF_FRACTION_BW * bodies.body_weight_n
+    Rz = np.where(lifted, np.nan, R[:, 2])
+    cop = np.stack([total_M[:, 1] / Rz, -total_M[:, 0] / Rz], axis=-1)
     Tz = -(total_M[:, 2] + cop[:, 0] * R[:, 1] - cop[:, 1] * R[:, 0])
 
-    # Split between the feet (§5): project the COP on the ankle-to-ankle segment.
+    # Split between the feet: project the COP on the ankle-to-ankle segment.
     A_R, A_L = P["right_ankle"][:, :2], P["left_ankle"][:, :2]
     d = A_R - A_L
-    with np.errstate(invalid="ignore"):
-        f_R = np.clip(np.einsum("ij,ij->i", cop - A_L, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+    f_R = np.clip(((cop - A_L) * d).sum(axis=1) / (d * d).sum(axis=1), 0.0, 1.0)
     f_R = np.where(support == "right", 1.0, np.where(support == "left", 0.0, f_R))
     share = {"right": f_R, "left": 1.0 - f_R}
     delta = cop - (f_R[:, None] * A_R + (1.0 - f_R)[:, None] * A_L)
     foot_point = {"right": A_R + delta, "left": A_L + delta}
-    zeros = np.zeros_like(f_R)
+    for s, A in (("right", A_R), ("left", A_L)):
+        k = _I[f"{s}_reaction"]
+        r[:, k, :2] = A + delta
+        r[:, k, 2] = 0.0
+        F[:, k] = share[s][:, None] * R
+        tau[:, k, 2] = share[s] * Tz
 
-    # Legs, from each foot upward; the load is minus the chain below (foot + its reaction).
-    grf_items: list[tuple[np.ndarray, np.ndarray]] = []
-    free_moments = []
-    for side in SIDES:
-        fp = np.column_stack([foot_point[side], zeros])
-        Rf = share[side][:, None] * R
-        Tf = (share[side] * Tz)[:, None] * Z
-        grf_items.append((fp, Rf))
-        free_moments.append(Tf)
-        below: list[tuple[np.ndarray, np.ndarray]] = [(fp, Rf), (C[f"{side}_foot"], W[f"{side}_foot"])]
-        extra = Tf
-        for joint, seg in (("ankle", "lower_leg"), ("knee", "upper_leg"), ("hip", None)):
-            J = P[f"{side}_{joint}"]
-            Fb, Mb = _about(J, below)
-            F[f"{side}_{joint}"] = -Fb
-            M[f"{side}_{joint}"] = -(Mb + extra)
-            if seg is not None:
-                below.append((C[f"{side}_{seg}"], W[f"{side}_{seg}"]))
+    # Joint loads: resultants of the items beyond each joint.
+    m_origin = cross(r, F) + tau  # each item's moment about the origin
+    joints_P = np.stack([P[j] for j in JOINTS], axis=1)
+    FJ = np.einsum("jk,nkc->njc", BEYOND, F)
+    MJ = np.einsum("jk,nkc->njc", BEYOND, m_origin) - cross(joints_P, FJ)
 
-    # §10 audit. Whole body: weights, hand loads, both reactions and free moments.
-    wb_F, wb_M = _about(origin, external + grf_items)
-    wb_M = wb_M + free_moments[0] + free_moments[1]
-    # The pelvis junction: the hip-centre load from above against both hips from below.
-    jF = F["hip_center"] - F["right_hip"] - F["left_hip"]
-    jM = M["hip_center"] - sum(M[f"{s}_hip"] + np.cross(P[f"{s}_hip"] - hc, F[f"{s}_hip"]) for s in SIDES)
-    # Each upper joint's accumulated load against a direct sum over everything beyond it.
-    beyond: dict[str, list[str]] = {}
-    for side in SIDES:
-        beyond[f"{side}_hand"] = [f"{side}_load"]
-        beyond[f"{side}_elbow"] = [f"{side}_load", f"{side}_hand_forearm"]
-        beyond[f"{side}_shoulder"] = [*beyond[f"{side}_elbow"], f"{side}_upper_arm"]
-    upper = ["trunk", *beyond["right_shoulder"], *beyond["left_shoulder"]]
-    beyond["l4l5"] = beyond["l5s1"] = upper
-    beyond["hip_center"] = [*upper, "pelvis"]
-    source = {k: (C[k], W[k]) for k in W} | {f"{s}_load": (P[f"{s}_hand"], hand_force_n[s]) for s in SIDES}
-    res_F = [np.linalg.norm(wb_F, axis=-1), np.linalg.norm(jF, axis=-1)]
-    res_M = [np.linalg.norm(wb_M, axis=-1), np.linalg.norm(jM, axis=-1)]
-    for joint, names in beyond.items():
-        dF, dM = _about(P[joint], [source[k] for k in names])
-        res_F.append(np.linalg.norm(F[joint] - dF, axis=-1))
-        res_M.append(np.linalg.norm(M[joint] - dM, axis=-1))
+    # Audit (§10): the whole body, and every segment as a free body, from the reported loads.
+    MJ_origin = MJ + cross(joints_P, FJ)
+    body_F = np.einsum("bj,njc->nbc", _B, FJ) + np.einsum("bk,nkc->nbc", _A, F)
+    body_M = np.einsum("bj,njc->nbc", _B, MJ_origin) + np.einsum("bk,nkc->nbc", _A, m_origin)
+    whole_F = F.sum(axis=1)
+    whole_M = m_origin.sum(axis=1)
+    res_F = np.maximum(np.sqrt((body_F**2).sum(axis=2)).max(axis=1), np.sqrt(dot(whole_F, whole_F)))
+    res_M = np.maximum(np.sqrt((body_M**2).sum(axis=2)).max(axis=1), np.sqrt(dot(whole_M, whole_M)))
 
-    body_w = [W[k] for k in W]
-    cog = sum(C[k] * w[:, 2:3] for k, w in W.items()) / sum(w[:, 2:3] for w in body_w)
+    w = weight.sum(axis=1)
+    cog = np.einsum("nk,nkc->nc", weight, r[:, : len(SEGMENTS)]) / w[:, None]
     return Statics(
-        force_n=F,
-        moment_nm=M,
+        force_n=FJ,
+        moment_nm=MJ,
         reaction_n=R,
         cop_m=cop,
         free_moment_nm=Tz,
@@ -173,6 +192,6 @@ def solve(bodies: Bodies, link: Linkage, hand_force_n: dict[str, np.ndarray], su
         foot_point_m=foot_point,
         cog_m=cog,
         lifted=lifted,
-        max_force_residual_n=np.max(res_F, axis=0),
-        max_moment_residual_nm=np.max(res_M, axis=0),
+        max_force_residual_n=res_F,
+        max_moment_residual_nm=res_M,
     )

@@ -62,7 +62,9 @@ def solve(
     arm_a = K.ABDOMINAL_ARM_BASE_M + K.ABDOMINAL_ARM_SLOPE_M * np.sin(theta)
     extending = E >= 0
     # the abdominal moment never exceeds the demand; no abdominal force when E < 0
-    f_a = np.where(extending, np.minimum(pressure * K.ABDOMINAL_AREA_M2, np.maximum(E, 0.0) / arm_a), 0.0)
+    f_a = np.where(
+        extending, np.minimum(pressure * K.ABDOMINAL_AREA_M2, np.maximum(E, 0.0) / arm_a), 0.0
+    )
     f_m = np.where(extending, (E - f_a * arm_a) / K.ERECTOR_ARM_M, 0.0)
     f_r = np.where(extending, 0.0, -E / K.RECTUS_ARM_M)
     compression = -np.einsum("ij,ij->i", force_n, n_axis) + f_m + f_r - f_a

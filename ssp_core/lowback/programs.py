@@ -76,14 +76,22 @@ class CompiledProgram:
         if p0.shape != (self.n_params,):
             raise ValueError("probe point has the wrong size")
 
-        def compile_at(p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, object]:
+        def compile_at(
+            p: np.ndarray,
+        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, object]:
             offset = 0
             for par, k in zip(parameters, sizes, strict=True):
                 par.value = p[offset] if par.ndim == 0 else p[offset : offset + k]
                 offset += k
             data, _, _ = problem.get_problem_data(cp.CLARABEL)
             P = data["P"].toarray() if data.get("P") is not None else np.zeros((self.n_vars,) * 2)
-            return data["A"].toarray(), np.asarray(data["b"], float), P, np.asarray(data["c"], float), data["dims"]
+            return (
+                data["A"].toarray(),
+                np.asarray(data["b"], float),
+                P,
+                np.asarray(data["c"], float),
+                data["dims"],
+            )
 
         A0, b0, P0, q0, dims = compile_at(p0)
         dA, db = [], []

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..data import constants as K
 from ..data import table
+from ..vec import cross
 from .programs import CompiledProgram
 
 _M = table("muscles")
@@ -61,8 +62,14 @@ AREA_FRACTION, DIRECTION, LATERAL, ANTERIOR, MIRROR = _geometry()
 # Moment of a unit intensity about L4/L5, per (D W² 10⁴): (p / W) x d * fraction, split into
 # the part independent of rho = D / W (G0) and the part proportional to it (G1).
 # p / W = (lateral, anterior * rho, 0).
-_G0 = (AREA_FRACTION * np.stack([np.zeros(N_MUSCLES), -LATERAL * DIRECTION[:, 2], LATERAL * DIRECTION[:, 1]])).copy()
-_G1 = (AREA_FRACTION * np.stack([ANTERIOR * DIRECTION[:, 2], np.zeros(N_MUSCLES), -ANTERIOR * DIRECTION[:, 0]])).copy()
+_G0 = (
+    AREA_FRACTION
+    * np.stack([np.zeros(N_MUSCLES), -LATERAL * DIRECTION[:, 2], LATERAL * DIRECTION[:, 1]])
+).copy()
+_G1 = (
+    AREA_FRACTION
+    * np.stack([ANTERIOR * DIRECTION[:, 2], np.zeros(N_MUSCLES), -ANTERIOR * DIRECTION[:, 0]])
+).copy()
 # Compression per unit intensity, per (D W 10⁴): C = R_n + D W 10⁴ * c @ u.
 _C = AREA_FRACTION * -DIRECTION[:, 2]
 
@@ -93,17 +100,25 @@ class _Programs:
         zu, zs = z[:N_MUSCLES], z[N_MUSCLES]
         self.min_sigma = CompiledProgram(
             cp.Problem(cp.Minimize(zs), [balance(zu), zu >= 0, zu <= zs]),
-            z, [rho, m], [0.7, *probe_m],
+            z,
+            [rho, m],
+            [0.7, *probe_m],
         )
         # 2. least compression under an intensity cap
         self.min_c = CompiledProgram(
             cp.Problem(cp.Minimize(_C @ u), [balance(u), u >= 0, u <= sigma]),
-            u, [rho, m, sigma], [0.7, *probe_m, 50.0],
+            u,
+            [rho, m, sigma],
+            [0.7, *probe_m, 50.0],
         )
         # 3. among points with compression <= kappa, least sum of squared intensities
         self.unique = CompiledProgram(
-            cp.Problem(cp.Minimize(cp.sum_squares(u)), [balance(u), u >= 0, u <= sigma, _C @ u <= kappa]),
-            u, [rho, m, sigma, kappa], [0.7, *probe_m, 50.0, 3.0],
+            cp.Problem(
+                cp.Minimize(cp.sum_squares(u)), [balance(u), u >= 0, u <= sigma, _C @ u <= kappa]
+            ),
+            u,
+            [rho, m, sigma, kappa],
+            [0.7, *probe_m, 50.0, 3.0],
         )
 
 
@@ -178,7 +193,13 @@ def _failed(status: str, exceeds: bool) -> Distribution:
 
 
 def _report(
-    u: np.ndarray, R: np.ndarray, M: np.ndarray, depth_m: float, width_m: float, exceeds: bool, status: str
+    u: np.ndarray,
+    R: np.ndarray,
+    M: np.ndarray,
+    depth_m: float,
+    width_m: float,
+    exceeds: bool,
+    status: str,
 ) -> Distribution:
     area_cm2 = AREA_FRACTION * depth_m * width_m * K.CM2_PER_M2
     F = area_cm2 * u
@@ -187,7 +208,7 @@ def _report(
     # Disc forces on the upper body: S_l l + S_a a + C n = R - pull.
     S_l, S_a, C = R - pull
     p = np.stack([LATERAL * width_m, ANTERIOR * depth_m, np.zeros(N_MUSCLES)], axis=1)
-    moment = np.cross(p, DIRECTION * F[:, None]).sum(axis=0)
+    moment = cross(p, DIRECTION * F[:, None]).sum(axis=0)
     return Distribution(
         status=status,
         muscles_n=F,

@@ -1,0 +1,182 @@
+"""Task builders and hypothesis strategies shared by the core and API tests.
+
+Tasks are built as the JSON dicts of the HTTP API so the same inputs serve both.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+from hypothesis import strategies as st
+
+HANG = ((-90.0, 90.0), (-90.0, 90.0))
+FORWARD = ((0.0, 90.0), (0.0, 90.0))
+
+
+def segment(e: float, a: float) -> dict[str, float]:
+    return {"vertical_deg": e, "horizontal_deg": a}
+
+
+def side(arm=HANG, legs=(90.0, 90.0)) -> dict[str, Any]:
+    (ue, ua), (fe, fa) = arm
+    return {
+        "upper_arm": segment(ue, ua),
+        "forearm": segment(fe, fa),
+        "upper_leg_deg": legs[0],
+        "lower_leg_deg": legs[1],
+    }
+
+
+def load(magnitude: float, e: float = -90.0, a: float = 90.0) -> dict[str, float]:
+    return {"magnitude_n": magnitude, "vertical_deg": e, "horizontal_deg": a}
+
+
+def task(
+    sex: str = "male",
+    percentile: float = 50,
+    flexion: float = 90,
+    bend: float = 0,
+    rotation: float = 0,
+    right_arm=HANG,
+    left_arm=HANG,
+    legs=(90.0, 90.0),
+    right_load=None,
+    left_load=None,
+    options=None,
+) -> dict[str, Any]:
+    d: dict[str, Any] = {
+        "subject": {"sex": sex, "percentile": percentile},
+        "posture": {
+            "trunk": {
+                "flexion_deg": flexion,
+                "lateral_bend_deg": bend,
+                "axial_rotation_deg": rotation,
+            },
+            "right": side(right_arm, legs),
+            "left": side(left_arm, legs),
+        },
+    }
+    loads = {k: v for k, v in (("right", right_load), ("left", left_load)) if v is not None}
+    if loads:
+        d["hand_loads"] = loads
+    if options:
+        d["options"] = options
+    return d
+
+
+# The worked examples of MODEL.md §11, as the spec describes their inputs.
+WORKED_EXAMPLES: dict[str, dict[str, Any]] = {
+    "WE1": task("male", 50, 90),
+    "WE2": task("female", 50, 30, right_load=load(98.1), left_load=load(98.1)),
+    "WE3": task("male", 95, 70, 10, 20, right_arm=FORWARD, legs=(100, 80), right_load=load(50)),
+    "WE4": task(
+        "female",
+        5,
+        90,
+        right_arm=FORWARD,
+        left_arm=FORWARD,
+        right_load=load(100, 0, -90),
+        left_load=load(100, 0, -90),
+    ),
+    "WE5": task(
+        "male",
+        50,
+        90,
+        right_arm=((0, 0), (0, 0)),
+        right_load=load(100, 0, 90),
+        options={"support": "right"},
+    ),
+    "WE6": task("female", 25, 60),
+}
+
+
+def wrap_deg(a: float) -> float:
+    """Into -180..180 (180 stays 180)."""
+    w = (a + 180.0) % 360.0 - 180.0
+    return 180.0 if w == -180.0 and a > 0 else w
+
+
+def mirror_task(d: dict[str, Any]) -> dict[str, Any]:
+    """MODEL.md §12's mirror: swap sides, negate bend and rotation, hand load a -> 180 - a."""
+    m = copy.deepcopy(d)
+    p = m["posture"]
+    p["right"], p["left"] = p["left"], p["right"]
+    p["trunk"]["lateral_bend_deg"] = -p["trunk"]["lateral_bend_deg"]
+    p["trunk"]["axial_rotation_deg"] = -p["trunk"]["axial_rotation_deg"]
+    if "hand_loads" in m:
+        h = m["hand_loads"]
+        new = {}
+        for s, o in (("right", "left"), ("left", "right")):
+            if h.get(o) is not None:
+                new[s] = dict(h[o], horizontal_deg=wrap_deg(180.0 - h[o]["horizontal_deg"]))
+        m["hand_loads"] = new
+    sup = m.get("options", {}).get("support")
+    if sup in ("right", "left"):
+        m["options"]["support"] = "left" if sup == "right" else "right"
+    return m
+
+
+# --- strategies over the whole valid input domain -------------------------------------------
+def _angle(lo: float, hi: float) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+subjects = st.one_of(
+    st.fixed_dictionaries(
+        {"sex": st.sampled_from(["male", "female"]), "percentile": _angle(1, 99)}
+    ),
+    st.fixed_dictionaries(
+        {
+            "sex": st.sampled_from(["male", "female"]),
+            "stature_m": _angle(1.2, 2.3),
+            "mass_kg": _angle(30, 250),
+        }
+    ),
+)
+segments = st.fixed_dictionaries(
+    {"vertical_deg": _angle(-90, 90), "horizontal_deg": _angle(-180, 180)}
+)
+sides = st.fixed_dictionaries(
+    {
+        "upper_arm": segments,
+        "forearm": segments,
+        "upper_leg_deg": _angle(0, 180),
+        "lower_leg_deg": _angle(0, 180),
+    }
+)
+trunks = st.fixed_dictionaries(
+    {
+        "flexion_deg": _angle(0, 180),
+        "lateral_bend_deg": _angle(-60, 60),
+        "axial_rotation_deg": _angle(-90, 90),
+    }
+)
+hand_loads = st.fixed_dictionaries(
+    {
+        "magnitude_n": st.one_of(_angle(0, 4448), _angle(0, 300)),
+        "vertical_deg": _angle(-90, 90),
+        "horizontal_deg": _angle(-180, 180),
+    }
+)
+options = st.fixed_dictionaries(
+    {},
+    optional={
+        "support": st.sampled_from(["both", "right", "left"]),
+        "limits": st.sampled_from(["niosh", "3dsspp"]),
+        "trunk": st.fixed_dictionaries(
+            {"depth_m": _angle(0.10, 0.50), "width_m": _angle(0.15, 0.60)}
+        ),
+        "intensity_cap_n_per_cm2": _angle(10, 1000),
+    },
+)
+tasks = st.fixed_dictionaries(
+    {
+        "subject": subjects,
+        "posture": st.fixed_dictionaries({"trunk": trunks, "right": sides, "left": sides}),
+    },
+    optional={
+        "hand_loads": st.fixed_dictionaries({}, optional={"right": hand_loads, "left": hand_loads}),
+        "options": options,
+    },
+)
