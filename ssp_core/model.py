@@ -189,7 +189,7 @@ class HandLoads:
 
 @dataclass(frozen=True, slots=True)
 class Limits:
-    """Compression limits (N): below ``action_n`` is safe, above ``maximum_n`` hazardous for most."""
+    """Compression limits (N): under ``action_n`` safe; over ``maximum_n`` hazardous for most."""
 
     action_n: float
     maximum_n: float

@@ -32,6 +32,7 @@ JOINTS = (
 _LIMBS = ("hand_forearm", "upper_arm", "upper_leg", "lower_leg", "foot")
 #: segments with weight, keyed as the linkage's centres of mass and the segment table
 SEGMENTS = (*(f"{s}_{limb}" for s in SIDES for limb in _LIMBS), "trunk", "pelvis")
+_SEGMENT_LINKS = tuple(seg.split("_", 1)[1] if seg.startswith(SIDES) else seg for seg in SEGMENTS)
 LOADS = ("right_load", "left_load")
 REACTIONS = ("right_reaction", "left_reaction")
 ITEMS = (*SEGMENTS, *LOADS, *REACTIONS)
@@ -40,7 +41,7 @@ _J = {name: j for j, name in enumerate(JOINTS)}
 
 
 def _beyond() -> np.ndarray:
-    """Incidence (joints x items): +1 for items beyond a joint, -1 for the chain below a leg joint."""
+    """Incidence (joints x items): +1 for items beyond a joint, -1 for a leg chain below it."""
     S = np.zeros((len(JOINTS), len(ITEMS)))
     upper: list[str] = ["trunk"]
     for s in SIDES:
@@ -128,8 +129,7 @@ def solve(
     """
     n = bodies.stature_m.shape[0]
     P = link.points
-    weight = np.stack([bodies.weight_n(seg.split("_", 1)[1] if seg.startswith(SIDES) else seg)
-                       for seg in SEGMENTS], axis=1)  # fmt: skip
+    weight = np.stack([bodies.weight_n(link) for link in _SEGMENT_LINKS], axis=1)
     r = np.empty((n, len(ITEMS), 3))
     F = np.zeros((n, len(ITEMS), 3))
     tau = np.zeros((n, len(ITEMS), 3))

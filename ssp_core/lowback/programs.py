@@ -111,7 +111,7 @@ class CompiledProgram:
         coef_A = np.stack([d[rows, cols] for d in dA], axis=1)  # (nnz, n_params)
         self._A_coef = coef_A
         self._A_base = A0[rows, cols] - coef_A @ p0
-        self._A_depends = bool(np.any(coef_A))
+        self._A_params = np.flatnonzero(np.any(coef_A != 0, axis=0))
         coef_b = np.stack(db, axis=1)  # (m, n_params)
         self._b_coef = coef_b
         self._b_base = b0 - coef_b @ p0
@@ -126,11 +126,10 @@ class CompiledProgram:
         if dims.soc or dims.exp or dims.psd or dims.p3d:
             raise ValueError("only zero and nonnegative cones are supported")
         self._cones = cones
-        self._last_A: np.ndarray | None = None
         self._solver = clarabel.DefaultSolver(
             self.P, self.q, self._matrix(self._A_values(p0)), self.rhs(p0), cones, _settings()
         )
-        self._last_A = self._A_values(p0)
+        self._last_A = p0[self._A_params].tobytes()
 
     # -- the affine map ----------------------------------------------------------------
     def _A_values(self, p: np.ndarray) -> np.ndarray:
@@ -146,17 +145,17 @@ class CompiledProgram:
     # -- solving -----------------------------------------------------------------------------
     def solve(self, p: np.ndarray) -> Solution:
         """Solve at parameter vector ``p`` (order of the constructor's ``parameters``)."""
-        if self._A_depends:
-            values = self._A_values(p)
-            if self._last_A is None or not np.array_equal(values, self._last_A):
-                self._solver.update(A=values, b=self.rhs(p))
-                self._last_A = values
-            else:
-                self._solver.update(b=self.rhs(p))
+        b = self._b_base + self._b_coef @ p
+        # A changes only with the parameters it depends on (here the trunk's D / W), so it
+        # is sent to the solver only when those change.
+        key = p[self._A_params].tobytes()
+        if key != self._last_A:
+            self._solver.update(A=self._A_values(p), b=b)
+            self._last_A = key
         else:
-            self._solver.update(b=self.rhs(p))
+            self._solver.update(b=b)
         sol = self._solver.solve()
-        return Solution(str(sol.status), np.asarray(sol.x, dtype=float), int(sol.iterations))
+        return Solution(str(sol.status), np.array(sol.x), int(sol.iterations))
 
     def solve_with(self, p: np.ndarray, settings: clarabel.DefaultSettings) -> Solution:
         """Solve once with other ``settings`` (a fresh solver; for tests and diagnostics)."""

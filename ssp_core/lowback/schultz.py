@@ -29,7 +29,6 @@ import numpy as np
 
 from ..data import constants as K
 from ..data import table
-from ..vec import cross
 from .programs import CompiledProgram
 
 _M = table("muscles")
@@ -70,6 +69,10 @@ _G1 = (
     AREA_FRACTION
     * np.stack([ANTERIOR * DIRECTION[:, 2], np.zeros(N_MUSCLES), -ANTERIOR * DIRECTION[:, 0]])
 ).copy()
+# Moment about L4/L5 of a unit muscle force, per metre of W (lateral offsets) and of D
+# (anterior offsets): p x d with p = (lateral W, anterior D, 0).
+_ARM_W = _G0 / AREA_FRACTION
+_ARM_D = _G1 / AREA_FRACTION
 # Compression per unit intensity, per (D W 10⁴): C = R_n + D W 10⁴ * c @ u.
 _C = AREA_FRACTION * -DIRECTION[:, 2]
 
@@ -159,10 +162,14 @@ def _polish(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float, kappa: fl
     r = np.concatenate(rhs)
     x = fixed.copy()
     if free.any():
-        sol, *_ = np.linalg.lstsq(E, r, rcond=None)
-        x[free] = sol
+        # least-norm point of {E x = r}: x = E^T (E E^T)^-1 r
+        try:
+            sol = E.T @ np.linalg.solve(E @ E.T, r)
+        except np.linalg.LinAlgError:
+            return u  # the chosen active set is degenerate
         if np.abs(E @ sol - r).max() > 1e-9 * max(np.abs(r).max(), 1.0):
             return u  # the chosen active set admits no exact solution
+        x[free] = sol
     elif np.abs(r).max() > 1e-12:
         return u
     slack = 1e-12 * max(sigma, 1.0)
@@ -207,8 +214,7 @@ def _report(
     pull = DIRECTION.T @ F  # resultant muscle force on the upper body, (l, a, n)
     # Disc forces on the upper body: S_l l + S_a a + C n = R - pull.
     S_l, S_a, C = R - pull
-    p = np.stack([LATERAL * width_m, ANTERIOR * depth_m, np.zeros(N_MUSCLES)], axis=1)
-    moment = cross(p, DIRECTION * F[:, None]).sum(axis=0)
+    moment = (width_m * _ARM_W + depth_m * _ARM_D) @ F
     return Distribution(
         status=status,
         muscles_n=F,
@@ -245,7 +251,7 @@ def distribute(
     G = _balance_matrix(rho)
     cap = intensity_cap_n_per_cm2
 
-    first = progs.min_sigma.solve(np.r_[rho, m])
+    first = progs.min_sigma.solve(np.array([rho, *m]))
     if not first.ok:
         return _failed(first.status, False), _failed(first.status, False)
     sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
@@ -254,12 +260,12 @@ def distribute(
     sigma_mc = sigma_mi if exceeds else cap
 
     def solve_at(sigma: float) -> Distribution:
-        lp = progs.min_c.solve(np.r_[rho, m, sigma])
+        lp = progs.min_c.solve(np.array([rho, *m, sigma]))
         if not lp.ok:
             return _failed(lp.status, exceeds)
         c_star = R[2] + scale_c * float(_C @ lp.x)
         kappa = float(_C @ lp.x) + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
-        qp = progs.unique.solve(np.r_[rho, m, sigma, kappa])
+        qp = progs.unique.solve(np.array([rho, *m, sigma, kappa]))
         if not qp.ok:
             return _failed(qp.status, exceeds)
         u = _polish(np.clip(qp.x, 0.0, sigma), G, m, sigma, kappa)
