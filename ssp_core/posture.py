@@ -54,7 +54,7 @@ def leg_direction(angle_deg: np.ndarray) -> np.ndarray:
 
 
 WARNING_MESSAGES = {
-    "elbow_angle_small": "the included elbow angle is under {:g} deg (forearm folded onto the upper arm)",
+    "elbow_angle_small": "the included elbow angle is under {:g} deg",
     "knee_flexion_large": "knee flexion (upper_leg_deg - lower_leg_deg) is over {:g} deg",
     "knee_hyperextended": "knee flexion (upper_leg_deg - lower_leg_deg) is under {:g} deg",
     "lateral_bend_large": "lateral bend is beyond ±{:g} deg",
