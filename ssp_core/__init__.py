@@ -8,11 +8,12 @@ The public surface:
   those of the HTTP API); raises :class:`InvalidInput`.
 - :func:`analyze_many` — many tasks through the same array pipeline; each item is
   its analysis or its own :class:`InvalidInput`.
+- :class:`ParallelAnalyzer` — ``analyze_many`` over several processes, for large batches.
 - :func:`l4l5_distribution` — the Schultz L4/L5 muscle model alone.
 - :func:`reference_tables` — the population and segment tables in use.
 """
 
-from .analysis import analyze, analyze_many, l4l5_distribution, reference_tables
+from .analysis import analyze, analyze_many, l4l5_distribution, reference_tables, warm_up
 from .errors import InvalidInput, SspError
 from .model import (
     HandLoad,
@@ -27,6 +28,7 @@ from .model import (
     Trunk,
     TrunkSize,
 )
+from .parallel import ParallelAnalyzer
 
 __all__ = [
     "HandLoad",
@@ -34,6 +36,7 @@ __all__ = [
     "InvalidInput",
     "Limits",
     "Options",
+    "ParallelAnalyzer",
     "Posture",
     "Segment",
     "Side",
@@ -46,4 +49,5 @@ __all__ = [
     "analyze_many",
     "l4l5_distribution",
     "reference_tables",
+    "warm_up",
 ]

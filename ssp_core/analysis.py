@@ -338,3 +338,29 @@ def reference_tables() -> dict[str, Any]:
     from .data import table
 
     return {**population_table(), "muscles": table("muscles")}
+
+
+def warm_up() -> None:
+    """Compile this thread's programs and run one analysis (for readiness and workers)."""
+    analyze(
+        Task.from_dict(
+            {
+                "subject": {"sex": "male", "percentile": 50},
+                "posture": {
+                    "trunk": {"flexion_deg": 60, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
+                    **{
+                        side: {
+                            "upper_arm": {"vertical_deg": -60, "horizontal_deg": 90},
+                            "forearm": {"vertical_deg": -30, "horizontal_deg": 90},
+                            "upper_leg_deg": 100,
+                            "lower_leg_deg": 80,
+                        }
+                        for side in SIDES
+                    },
+                },
+                "hand_loads": {
+                    "right": {"magnitude_n": 50, "vertical_deg": -90, "horizontal_deg": 90}
+                },
+            }
+        )
+    )

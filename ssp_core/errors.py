@@ -28,6 +28,10 @@ class InvalidInput(SspError, ValueError):
         self.accepted = accepted
         super().__init__(f"{pointer or '/'}: {message} (accepted: {accepted})")
 
+    def __reduce__(self) -> tuple[type[InvalidInput], tuple[str, str, str]]:
+        # picklable, so that errors cross process boundaries (parallel batches)
+        return (type(self), (self.pointer, self.message, self.accepted))
+
     def under(self, prefix: str) -> InvalidInput:
         """The same error, re-rooted below ``prefix`` (a pointer such as ``/posture``)."""
         return InvalidInput(prefix + self.pointer, self.message, self.accepted)

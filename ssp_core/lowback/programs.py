@@ -130,6 +130,8 @@ class CompiledProgram:
             self.P, self.q, self._matrix(self._A_values(p0)), self.rhs(p0), cones, _settings()
         )
         self._last_A = p0[self._A_params].tobytes()
+        #: when a list, every solve appends its parameter vector (benchmarks replay them)
+        self.trace: list[np.ndarray] | None = None
 
     # -- the affine map ----------------------------------------------------------------
     def _A_values(self, p: np.ndarray) -> np.ndarray:
@@ -154,8 +156,21 @@ class CompiledProgram:
             self._last_A = key
         else:
             self._solver.update(b=b)
+        if self.trace is not None:
+            self.trace.append(p.copy())
         sol = self._solver.solve()
         return Solution(str(sol.status), np.array(sol.x), int(sol.iterations))
+
+    def bare_solver(self, p: np.ndarray) -> tuple[clarabel.DefaultSolver, np.ndarray]:
+        """A separate Clarabel solver with this program's matrices at ``p``, and its ``b``.
+
+        For measuring the solver floor: ``solver.update(b=b); solver.solve()`` is the bare
+        cost of one of this program's solves.
+        """
+        solver = clarabel.DefaultSolver(
+            self.P, self.q, self._matrix(self._A_values(p)), self.rhs(p), self._cones, _settings()
+        )
+        return solver, self.rhs(p)
 
     def solve_with(self, p: np.ndarray, settings: clarabel.DefaultSettings) -> Solution:
         """Solve once with other ``settings`` (a fresh solver; for tests and diagnostics)."""

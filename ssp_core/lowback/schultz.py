@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import cvxpy as cp
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
 from ..data import constants as K
 from ..data import table
@@ -135,40 +136,42 @@ def _programs() -> _Programs:
     return progs
 
 
-def _balance_matrix(rho: float) -> np.ndarray:
-    return _G0 + rho * _G1
+def _constraint_rows(rho: float) -> np.ndarray:
+    """The moment balance G(rho) (3 rows) and the compression row c, stacked (4 x 10)."""
+    return np.vstack([_G0 + rho * _G1, _C])
 
 
-def _polish(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float, kappa: float) -> np.ndarray:
+def _polish(
+    u: np.ndarray, E_all: np.ndarray, m: np.ndarray, sigma: float, kappa: float
+) -> np.ndarray:
     """The QP's exact solution on the active set read off the interior-point answer ``u``.
 
-    min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma. With the active bounds fixed and
-    the active compression row as an equality, the least-norm point of the remaining affine
-    set is the solution. It is accepted only if it is feasible and no worse than ``u``;
-    otherwise ``u`` is returned unchanged.
+    min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma (``E_all`` stacks G and c). With
+    the active bounds fixed and the compression row, if active, as an equality, the
+    least-norm point of the remaining affine set is the solution. It is accepted only if
+    it is feasible and no worse than ``u``; otherwise ``u`` is returned unchanged.
     """
     tol = 1e-6 * max(sigma, 1.0)
     lo = u <= tol
-    hi = ~lo & (u >= sigma - tol)
+    hi = (u >= sigma - tol) & ~lo
     free = ~(lo | hi)
-    fixed = np.where(hi, sigma, 0.0)
-    rows = [G]
-    rhs = [m - G @ fixed]
+    fixed = hi * sigma
     c_active = _C @ u >= kappa - 1e-6 * max(abs(kappa), 1e-3)
-    if c_active:
-        rows.append(_C[None, :])
-        rhs.append(np.array([kappa - _C @ fixed]))
-    E = np.vstack(rows)[:, free]
-    r = np.concatenate(rhs)
-    x = fixed.copy()
+    n_rows = 4 if c_active else 3
+    E = E_all[:n_rows]
+    r = np.append(m, kappa)[:n_rows] - E @ fixed
+    x = fixed
     if free.any():
-        # least-norm point of {E x = r}: x = E^T (E E^T)^-1 r
-        try:
-            sol = E.T @ np.linalg.solve(E @ E.T, r)
-        except np.linalg.LinAlgError:
+        Ef = E[:, free]
+        # least-norm point of {Ef x = r}: x = Ef^T (Ef Ef^T)^-1 r (LAPACK directly: this
+        # runs twice per analysis and numpy's wrapper costs more than the 4x4 solve)
+        _, _, y, info = dgesv(Ef @ Ef.T, r)
+        if info != 0:
             return u  # the chosen active set is degenerate
-        if np.abs(E @ sol - r).max() > 1e-9 * max(np.abs(r).max(), 1.0):
+        sol = Ef.T @ y
+        if np.abs(Ef @ sol - r).max() > 1e-9 * max(np.abs(r).max(), 1.0):
             return u  # the chosen active set admits no exact solution
+        x = fixed.copy()
         x[free] = sol
     elif np.abs(r).max() > 1e-12:
         return u
@@ -248,7 +251,7 @@ def distribute(
     rho = depth_m / width_m
     scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
     m = M / (scale_c * width_m)
-    G = _balance_matrix(rho)
+    E_all = _constraint_rows(rho)
     cap = intensity_cap_n_per_cm2
 
     first = progs.min_sigma.solve(np.array([rho, *m]))
@@ -268,7 +271,10 @@ def distribute(
         qp = progs.unique.solve(np.array([rho, *m, sigma, kappa]))
         if not qp.ok:
             return _failed(qp.status, exceeds)
-        u = _polish(np.clip(qp.x, 0.0, sigma), G, m, sigma, kappa)
+        u = _polish(np.clip(qp.x, 0.0, sigma), E_all, m, sigma, kappa)
         return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
 
-    return solve_at(sigma_mi), solve_at(sigma_mc)
+    min_intensity = solve_at(sigma_mi)
+    # Past the muscles' capacity the minimum-compression program uses sigma* too: it is
+    # the same program, so its answer is the same.
+    return min_intensity, (min_intensity if exceeds else solve_at(sigma_mc))

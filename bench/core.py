@@ -1,0 +1,109 @@
+"""In-process benchmark of the core: single analysis against the solver floor, batches.
+
+    python -m bench.core            # prints a table; --quick for a short run
+
+Ratios are measured in the same run, so a loaded machine moves both sides together.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import statistics
+import time
+
+import numpy as np
+
+from ssp_core import ParallelAnalyzer, Task, analyze, analyze_many
+from ssp_core.lowback import schultz
+
+from .tasks import FLOOR_LIFT, random_valid_tasks
+
+
+def _median_us(fn, repeats: int) -> float:
+    fn()
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t0)
+    return statistics.median(samples) * 1e6
+
+
+def solver_floor_us(task: Task, repeats: int) -> tuple[float, int]:
+    """Median time of the bare Clarabel solves one analysis of ``task`` performs.
+
+    The analysis is traced once to record each solve's parameters; each solve is then
+    replayed on its own prebuilt solver (same matrices and sizes) as update(b) + solve().
+    """
+    progs = schultz._programs()
+    programs = (progs.min_sigma, progs.min_c, progs.unique)
+    for prog in programs:
+        prog.trace = []
+    analyze(task)
+    replay = []
+    for prog in programs:
+        for p in prog.trace or []:
+            replay.append(prog.bare_solver(p))
+        prog.trace = None
+
+    def bare() -> None:
+        for solver, b in replay:
+            solver.update(b=b)
+            solver.solve()
+
+    return _median_us(bare, repeats), len(replay)
+
+
+def batch_rate(tasks: list[Task], analyzer: ParallelAnalyzer | None = None) -> float:
+    gc.collect()
+    t0 = time.perf_counter()
+    if analyzer is None:
+        analyze_many(tasks)
+    else:
+        analyzer.map(tasks)
+    return len(tasks) / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and a 2 000-task batch")
+    args = ap.parse_args()
+    repeats = 300 if args.quick else 2000
+    task = Task.from_dict(FLOOR_LIFT)
+
+    # interleave the two measurements so that drift affects both alike
+    singles, floors = [], []
+    n_solves = 0
+    for _ in range(5):
+        singles.append(_median_us(lambda: analyze(task), repeats // 5))
+        f, n_solves = solver_floor_us(task, repeats // 5)
+        floors.append(f)
+    single, floor = statistics.median(singles), statistics.median(floors)
+
+    sizes = [100, 1000] if args.quick else [100, 1000, 10000]
+    pool_n = 2000 if args.quick else 10000
+    pool = random_valid_tasks(max(*sizes, pool_n))
+    built = [Task.from_dict(t) for t in pool]
+    rates = {n: batch_rate(built[:n]) for n in sizes}
+    with ParallelAnalyzer(2) as par:
+        both = batch_rate(built[:pool_n], par)
+
+    rows = [
+        ("single analysis, median (µs)", f"{single:.0f}", "≤ 1500"),
+        (f"solver floor: {n_solves} bare Clarabel solves (µs)", f"{floor:.0f}", ""),
+        ("single / floor", f"{single / floor:.2f}", "≤ 3"),
+        *[(f"batch {n}, one core (tasks/s)", f"{rates[n]:.0f}", "≥ 1000") for n in sizes],
+        (f"batch {pool_n}, two processes (tasks/s)", f"{both:.0f}", "≥ 1800"),
+    ]
+    w = max(len(r[0]) for r in rows)
+    print(f"{'measure':<{w}}  {'value':>8}  target")
+    for name, value, target in rows:
+        print(f"{name:<{w}}  {value:>8}  {target}")
+    per_task_us = {n: 1e6 / rates[n] for n in sizes}
+    print("per-task cost by batch size (µs):", {n: round(v) for n, v in per_task_us.items()})
+    _ = np  # numpy kept imported for the tasks' generator
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,82 @@
+"""Large batches over several processes.
+
+The pipeline is vectorised within a process, but the per-task Clarabel solves run on one
+core. :class:`ParallelAnalyzer` splits a large batch into chunks and runs them in a pool
+of worker processes (forked from a server that has already imported the core), keeping
+the order. Small batches run in the calling process, where a pool would only add cost.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+from .analysis import analyze_many
+from .errors import InvalidInput
+from .model import Task
+
+Result = dict[str, Any] | InvalidInput
+Finish = Callable[[Result], Any]
+
+
+def _run_chunk(tasks: Sequence[Task], finish: Finish | None) -> list[Any]:
+    results = analyze_many(tasks)
+    return results if finish is None else [finish(r) for r in results]
+
+
+def _warm() -> None:
+    # compile the programs once per worker, before the first real chunk arrives
+    from .analysis import warm_up
+
+    warm_up()
+
+
+class ParallelAnalyzer:
+    """``analyze_many`` over ``processes`` worker processes, in order.
+
+    ``finish``, if given, is applied to each item's result inside the worker (for
+    example, encoding it to JSON bytes), so that only its output crosses back. It must
+    be picklable (a module-level function or a ``functools.partial`` of one).
+    """
+
+    def __init__(self, processes: int | None = None, min_parallel: int = 200) -> None:
+        self.processes = max(1, processes or os.cpu_count() or 1)
+        self.min_parallel = min_parallel
+        self._pool: ProcessPoolExecutor | None = None
+        if self.processes > 1:
+            ctx = multiprocessing.get_context("forkserver")
+            ctx.set_forkserver_preload(["ssp_core.analysis"])
+            self._pool = ProcessPoolExecutor(self.processes, mp_context=ctx, initializer=_warm)
+            # start every worker now rather than on the first large batch
+            list(self._pool.map(_noop, range(self.processes)))
+
+    def map(self, tasks: Sequence[Task], finish: Finish | None = None) -> list[Any]:
+        if self._pool is None or len(tasks) < self.min_parallel:
+            return _run_chunk(tasks, finish)
+        # a few chunks per process evens out uneven chunks; each stays large enough for
+        # the vectorised part to pay
+        n_chunks = min(self.processes * 4, max(1, len(tasks) // 64))
+        size = -(-len(tasks) // n_chunks)
+        chunks = [tasks[i : i + size] for i in range(0, len(tasks), size)]
+        out: list[Any] = []
+        for part in self._pool.map(_run_chunk, chunks, [finish] * len(chunks)):
+            out.extend(part)
+        return out
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self) -> ParallelAnalyzer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _noop(_: int) -> None:
+    return None
