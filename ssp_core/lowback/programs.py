@@ -69,6 +69,7 @@ class CompiledProgram:
             raise ValueError("program must be DPP")
         if len(problem.variables()) != 1:
             raise ValueError("program must have exactly one (vector) variable")
+        self.problem, self.variable, self.parameters = problem, variable, tuple(parameters)
         self.n_vars = int(variable.size)
         sizes = [int(p.size) for p in parameters]
         self.n_params = sum(sizes)

@@ -144,14 +144,26 @@ def _constraint_rows(rho: float) -> np.ndarray:
 def _polish(
     u: np.ndarray, E_all: np.ndarray, m: np.ndarray, sigma: float, kappa: float
 ) -> np.ndarray:
-    """The QP's exact solution on the active set read off the interior-point answer ``u``.
+    """The QP's exact solution, from the interior-point answer ``u``.
 
-    min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma (``E_all`` stacks G and c). With
-    the active bounds fixed and the compression row, if active, as an equality, the
-    least-norm point of the remaining affine set is the solution. It is accepted only if
-    it is feasible and no worse than ``u``; otherwise ``u`` is returned unchanged.
+    min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma (``E_all`` stacks G and c). An
+    interior-point answer sits at its active bounds only approximately, so the active
+    set is read off at a few thresholds, tightest first; the first that gives an
+    acceptable exact solution wins, else ``u`` stands.
     """
-    tol = 1e-6 * max(sigma, 1.0)
+    for rel in (1e-7, 1e-5, 1e-3):
+        x = _on_active_set(u, E_all, m, sigma, kappa, rel * max(sigma, 1.0))
+        if x is not None:
+            return x
+    return u
+
+
+def _on_active_set(
+    u: np.ndarray, E_all: np.ndarray, m: np.ndarray, sigma: float, kappa: float, tol: float
+) -> np.ndarray | None:
+    """With the bounds within ``tol`` of ``u`` fixed and the compression row, if active, as
+    an equality, the least-norm point of the remaining affine set solves the QP. It is
+    returned only if it is feasible and no worse than ``u``."""
     lo = u <= tol
     hi = (u >= sigma - tol) & ~lo
     free = ~(lo | hi)
@@ -167,18 +179,18 @@ def _polish(
         # runs twice per analysis and numpy's wrapper costs more than the 4x4 solve)
         _, _, y, info = dgesv(Ef @ Ef.T, r)
         if info != 0:
-            return u  # the chosen active set is degenerate
+            return None  # the chosen active set is degenerate
         sol = Ef.T @ y
         if np.abs(Ef @ sol - r).max() > 1e-9 * max(np.abs(r).max(), 1.0):
-            return u  # the chosen active set admits no exact solution
+            return None  # the chosen active set admits no exact solution
         x = fixed.copy()
         x[free] = sol
     elif np.abs(r).max() > 1e-12:
-        return u
+        return None
     slack = 1e-12 * max(sigma, 1.0)
     feasible = x.min() >= -slack and x.max() <= sigma + slack and _C @ x <= kappa + slack
     if not feasible or x @ x > u @ u * (1 + 1e-7) + 1e-18:
-        return u
+        return None
     return np.clip(x, 0.0, sigma)
 
 
