@@ -238,9 +238,12 @@ def test_l5s1_compression_grows_with_a_downward_load_in_front(
     assume(
         after["joints"][f"{hand}_hand"]["position_m"][1] > after["joints"]["l5s1"]["position_m"][1]
     )
+    # "active" means more than rounding: with the abdominal force at its cap E / d_A the
+    # erector force is zero up to ~1e-13 N, and there compression may fall (§6)
+    active = 1e-9 * weight_and_height(before)[0]
     assume(
-        before["low_back"]["l5s1"]["erector_force_n"] > 0
-        and after["low_back"]["l5s1"]["erector_force_n"] > 0
+        before["low_back"]["l5s1"]["erector_force_n"] > active
+        and after["low_back"]["l5s1"]["erector_force_n"] > active
     )
     tol = 1e-9 * max(1.0, before["low_back"]["l5s1"]["compression_n"])
     assert (
