@@ -9,6 +9,7 @@ import numpy as np
 from .anthropometry import Bodies, com_fraction
 from .data import constants as K
 from .posture import LEFT, RIGHT, leg_direction, limb_direction, trunk_axes
+from .vec import norm, vec3
 
 SIDES = ("right", "left")
 
@@ -56,13 +57,11 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
     rr = np.radians(rho)
 
     hip_center = np.zeros((n, 3))
-    l5s1 = hip_center + bodies.length_m("pelvis")[:, None] * np.stack(
-        [np.zeros(n), np.sin(rr), np.cos(rr)], axis=-1
-    )
+    l5s1 = hip_center + bodies.length_m("pelvis")[:, None] * vec3(0.0, np.sin(rr), np.cos(rr))
     shoulder_center = hip_center + bodies.dimension_m("trunk_axis")[:, None] * t
     half_shoulders = 0.5 * bodies.dimension_m("shoulder_width")[:, None] * line
     along = shoulder_center - l5s1
-    along /= np.linalg.norm(along, axis=-1, keepdims=True)
+    along /= norm(along)[:, None]
     l4l5 = l5s1 + bodies.dimension_m("l4l5_above_l5s1")[:, None] * along
 
     pts: dict[str, np.ndarray] = {
@@ -83,7 +82,7 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
         )
         elbow = shoulder + bodies.length_m("upper_arm")[:, None] * upper_dir[side]
         grip = elbow + bodies.length_m("hand_forearm")[:, None] * fore_dir[side]
-        hip = hip_center + np.stack([sign * half_hips, np.zeros(n), np.zeros(n)], axis=-1)
+        hip = hip_center + vec3(sign * half_hips, 0.0, 0.0)
         knee = hip - bodies.length_m("upper_leg")[:, None] * leg_direction(p.upper_leg_deg[side])
         ankle = knee - bodies.length_m("lower_leg")[:, None] * leg_direction(p.lower_leg_deg[side])
         pts.update(
@@ -101,7 +100,7 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
     ankle_h = bodies.dimension_m("ankle_height")
     floor_z = np.minimum(pts["right_ankle"][:, 2], pts["left_ankle"][:, 2]) - ankle_h
     mid = 0.5 * (pts["right_ankle"] + pts["left_ankle"])
-    shift = np.stack([mid[:, 0], mid[:, 1], floor_z], axis=-1)
+    shift = vec3(mid[:, 0], mid[:, 1], floor_z)
     for k in pts:
         pts[k] = pts[k] - shift
 
@@ -116,7 +115,7 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
         coms[f"{side}_upper_leg"] = hp + com_fraction("upper_leg") * (kn - hp)
         coms[f"{side}_lower_leg"] = kn + com_fraction("lower_leg") * (an - kn)
         # the foot's weight acts at its rectangle's centre, at its own sole height
-        coms[f"{side}_foot"] = an + np.stack([np.zeros(n), 0.5 * (toe - heel), -ankle_h], axis=-1)
+        coms[f"{side}_foot"] = an + vec3(0.0, 0.5 * (toe - heel), -ankle_h)
     coms["trunk"] = pts["l5s1"] + com_fraction("trunk") * (pts["shoulder_center"] - pts["l5s1"])
     coms["pelvis"] = pts["hip_center"] + com_fraction("pelvis") * (pts["l5s1"] - pts["hip_center"])
     return Linkage(

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .data import constants as K
-from .vec import cross
+from .vec import cross, norm, vec3
 
 RIGHT, LEFT = 1.0, -1.0
 
@@ -25,21 +25,25 @@ def trunk_axes(
     f = np.radians(flexion_deg)
     b = np.radians(bend_deg)
     r = np.radians(rotation_deg)
-    t = np.stack([np.sin(b), np.cos(b) * np.cos(f), np.cos(b) * np.sin(f)], axis=-1)
+    cb = np.cos(b)
+    t = vec3(np.sin(b), cb * np.cos(f), cb * np.sin(f))
     l0 = np.zeros_like(t)
     l0[:, 0] = 1.0
     l0 -= t[:, :1] * t
-    l0 /= np.linalg.norm(l0, axis=-1, keepdims=True)
+    l0 /= norm(l0)[:, None]
     a0 = cross(t, l0)
     shoulder_line = np.cos(r)[:, None] * l0 + np.sin(r)[:, None] * a0
     return t, shoulder_line
 
 
-def limb_direction(vertical_deg: np.ndarray, horizontal_deg: np.ndarray, side: float) -> np.ndarray:
+def limb_direction(
+    vertical_deg: np.ndarray, horizontal_deg: np.ndarray, side: float | np.ndarray
+) -> np.ndarray:
     """An arm segment's unit vector: right (cos e cos a, cos e sin a, sin e); left mirrors x."""
     e = np.radians(vertical_deg)
     a = np.radians(horizontal_deg)
-    return np.stack([side * np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)], axis=-1)
+    ce = np.cos(e)
+    return vec3(side * ce * np.cos(a), ce * np.sin(a), np.sin(e))
 
 
 def force_direction(vertical_deg: np.ndarray, horizontal_deg: np.ndarray) -> np.ndarray:
@@ -50,7 +54,7 @@ def force_direction(vertical_deg: np.ndarray, horizontal_deg: np.ndarray) -> np.
 def leg_direction(angle_deg: np.ndarray) -> np.ndarray:
     """u(alpha) = (0, cos alpha, sin alpha): distal -> proximal, seen from the right."""
     a = np.radians(angle_deg)
-    return np.stack([np.zeros_like(a), np.cos(a), np.sin(a)], axis=-1)
+    return vec3(0.0, np.cos(a), np.sin(a))
 
 
 WARNING_MESSAGES = {

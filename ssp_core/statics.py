@@ -147,7 +147,7 @@ def solve(
     R = -total_F
     lifted = R[:, 2] < K.LIFT_OFF_FRACTION_BW * bodies.body_weight_n
     Rz = np.where(lifted, np.nan, R[:, 2])
-    cop = np.stack([total_M[:, 1] / Rz, -total_M[:, 0] / Rz], axis=-1)
+    cop = np.column_stack([total_M[:, 1] / Rz, -total_M[:, 0] / Rz])
     Tz = -(total_M[:, 2] + cop[:, 0] * R[:, 1] - cop[:, 1] * R[:, 0])
 
     # Split between the feet: project the COP on the ankle-to-ankle segment.

@@ -28,3 +28,16 @@ def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def norm(a: np.ndarray) -> np.ndarray:
     """Row-wise Euclidean norm, shape (n,)."""
     return np.sqrt(dot(a, a))
+
+
+def vec3(x: np.ndarray | float, y: np.ndarray | float, z: np.ndarray | float) -> np.ndarray:
+    """Components (arrays of one shape, or scalars) into vectors, shape (..., 3).
+
+    Cheaper than ``np.stack`` for the small arrays of a single task.
+    """
+    shape = np.broadcast_shapes(np.shape(x), np.shape(y), np.shape(z))
+    out = np.empty((*shape, 3))
+    out[..., 0] = x
+    out[..., 1] = y
+    out[..., 2] = z
+    return out

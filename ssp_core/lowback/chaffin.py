@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..data import constants as K
+from ..vec import vec3
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,8 +47,9 @@ def solve(
     load's X moment (N·m); angles in degrees."""
     beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
     zero = np.zeros_like(beta)
-    n_axis = np.stack([zero, np.sin(beta), np.cos(beta)], axis=-1)  # compression, up-forward
-    s_axis = np.stack([zero, np.cos(beta), -np.sin(beta)], axis=-1)  # anterior shear
+    sb, cb = np.sin(beta), np.cos(beta)
+    n_axis = vec3(zero, sb, cb)  # compression, up and forward
+    s_axis = vec3(zero, cb, -sb)  # anterior shear
     E = -moment_nm[:, 0]  # extension demand
     theta = np.radians(hip_flexion)
 
