@@ -33,10 +33,22 @@ class Solution:
     status: str
     x: np.ndarray
     iterations: int
+    z: np.ndarray  # dual variables, one per row of A
+    s: np.ndarray  # slacks, one per row of A
 
     @property
     def ok(self) -> bool:
         return self.status in _ACCEPTED
+
+
+def _solution(sol: object) -> Solution:
+    return Solution(
+        str(sol.status),  # type: ignore[attr-defined]
+        np.array(sol.x),  # type: ignore[attr-defined]
+        int(sol.iterations),  # type: ignore[attr-defined]
+        np.array(sol.z),  # type: ignore[attr-defined]
+        np.array(sol.s),  # type: ignore[attr-defined]
+    )
 
 
 def _settings() -> clarabel.DefaultSettings:
@@ -47,6 +59,15 @@ def _settings() -> clarabel.DefaultSettings:
     s.input_sparse_dropzeros = False  # keep the sparsity pattern fixed for update()
     s.max_iter = MAX_ITERATIONS
     s.time_limit = TIME_LIMIT_S
+    return s
+
+
+def tight_settings() -> clarabel.DefaultSettings:
+    """Settings for a re-solve to (near) machine precision, for the rare hard case."""
+    s = _settings()
+    s.tol_gap_abs = s.tol_gap_rel = s.tol_feas = 1e-13
+    s.tol_ktratio = 1e-10
+    s.max_iter = 200
     return s
 
 
@@ -159,8 +180,11 @@ class CompiledProgram:
             self._solver.update(b=b)
         if self.trace is not None:
             self.trace.append(p.copy())
-        sol = self._solver.solve()
-        return Solution(str(sol.status), np.array(sol.x), int(sol.iterations))
+        return _solution(self._solver.solve())
+
+    def dense_A(self, p: np.ndarray) -> np.ndarray:
+        """Clarabel's constraint matrix at ``p``, dense (for checks of the layout)."""
+        return self._matrix(self._A_values(p)).toarray()
 
     def bare_solver(self, p: np.ndarray) -> tuple[clarabel.DefaultSolver, np.ndarray]:
         """A separate Clarabel solver with this program's matrices at ``p``, and its ``b``.
@@ -178,8 +202,7 @@ class CompiledProgram:
         solver = clarabel.DefaultSolver(
             self.P, self.q, self._matrix(self._A_values(p)), self.rhs(p), self._cones, settings
         )
-        sol = solver.solve()
-        return Solution(str(sol.status), np.asarray(sol.x, dtype=float), int(sol.iterations))
+        return _solution(solver.solve())
 
     @staticmethod
     def default_settings() -> clarabel.DefaultSettings:

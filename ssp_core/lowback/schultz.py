@@ -30,7 +30,7 @@ from scipy.linalg.lapack import dgesv
 
 from ..data import constants as K
 from ..data import table
-from .programs import CompiledProgram
+from .programs import CompiledProgram, Solution, tight_settings
 
 _M = table("muscles")
 MUSCLE_ORDER: tuple[str, ...] = tuple(_M["order"])
@@ -116,17 +116,41 @@ class _Programs:
             [0.7, *probe_m, 50.0],
         )
         # 3. among points with compression <= kappa, least sum of squared intensities
-        self.unique = CompiledProgram(
-            cp.Problem(
-                cp.Minimize(cp.sum_squares(u)), [balance(u), u >= 0, u <= sigma, _C @ u <= kappa]
-            ),
-            u,
-            [rho, m, sigma, kappa],
-            [0.7, *probe_m, 50.0, 3.0],
+        self.unique = _checked_layout(
+            CompiledProgram(
+                cp.Problem(
+                    cp.Minimize(cp.sum_squares(u)),
+                    [balance(u), u >= 0, u <= sigma, _C @ u <= kappa],
+                ),
+                u,
+                [rho, m, sigma, kappa],
+                [0.7, *probe_m, 50.0, 3.0],
+            )
         )
 
 
+# Rows of the uniqueness QP in Clarabel's data: 3 equalities, then u >= 0, u <= sigma and
+# the compression row (cvxpy keeps the order of the constraints; _checked_layout checks).
+_LO = slice(3, 3 + N_MUSCLES)
+_HI = slice(3 + N_MUSCLES, 3 + 2 * N_MUSCLES)
+_CROW = 3 + 2 * N_MUSCLES
+
+
+def _checked_layout(prog: CompiledProgram) -> CompiledProgram:
+    A = prog.dense_A(np.array([0.7, 0.3, -0.2, 0.1, 50.0, 3.0]))
+    eye = np.eye(N_MUSCLES)
+    if not (
+        A.shape == (_CROW + 1, N_MUSCLES)
+        and np.array_equal(A[_LO], -eye)
+        and np.array_equal(A[_HI], eye)
+        and np.allclose(A[_CROW], _C)
+    ):
+        raise RuntimeError("unexpected row layout of the compiled uniqueness program")
+    return prog
+
+
 _local = threading.local()
+TIGHT = tight_settings()
 
 
 def _programs() -> _Programs:
@@ -142,46 +166,103 @@ def _constraint_rows(rho: float) -> np.ndarray:
 
 
 def _polish(
-    u: np.ndarray, E_all: np.ndarray, m: np.ndarray, sigma: float, kappa: float
-) -> np.ndarray:
-    """The QP's exact solution, from the interior-point answer ``u``.
+    qp: Solution, E_all: np.ndarray, m: np.ndarray, sigma: float, kappa: float
+) -> np.ndarray | None:
+    """The QP's exact solution, from the interior-point answer ``qp``, or None.
 
     min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma (``E_all`` stacks G and c). An
     interior-point answer sits at its active bounds only approximately, so the active
-    set is read off at a few thresholds, tightest first; the first that gives an
-    acceptable exact solution wins, else ``u`` stands.
+    set is read off its duals (a constraint is active where its dual exceeds its slack)
+    and, failing that, at a few thresholds on the values, tightest first; the first that
+    gives an acceptable exact solution wins.
     """
-    for rel in (1e-7, 1e-5, 1e-3):
-        x = _on_active_set(u, E_all, m, sigma, kappa, rel * max(sigma, 1.0))
+    u = np.clip(qp.x, 0.0, sigma)
+    x = _on_active_set(u, E_all, m, sigma, kappa, _by_duals(qp.z, qp.s))
+    if x is not None:
+        return x
+    for rel in (1e-10, 1e-7, 1e-5, 1e-3):
+        x = _on_active_set(u, E_all, m, sigma, kappa, _by_value(u, sigma, kappa, rel))
         if x is not None:
             return x
-    return u
+    return None
+
+
+ActiveSet = tuple[np.ndarray, np.ndarray, bool]
+
+
+def _balanced(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray:
+    """``u`` nudged (least change of the variables off their bounds) so that G u = m holds
+    to rounding; ``u`` itself if the nudge would leave the bounds."""
+    inside = (u > 1e-9 * max(sigma, 1.0)) & (u < sigma * (1 - 1e-12))
+    if not inside.any():
+        return u
+    step = _least_norm(G[:, inside], m - G @ u)
+    if step is None:
+        return u
+    x = u.copy()
+    x[inside] += step
+    return x if x.min() >= 0.0 and x.max() <= sigma else u
+
+
+def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
+    """The least-norm solution of E x = r if the system is consistent (to 1e-9), else None.
+
+    E is at most 4 x 10. LAPACK is called directly: numpy's wrappers cost more than these
+    solves. With more rows than columns (a degenerate vertex) the system may still be
+    consistent, so the normal equations are taken on the smaller side; least squares by
+    SVD settles what they cannot.
+    """
+    rows, cols = E.shape
+    if rows <= cols:
+        _, _, y, info = dgesv(E @ E.T, r)
+        x = E.T @ y
+    else:
+        _, _, x, info = dgesv(E.T @ E, E.T @ r)
+    tol = 1e-9 * max(np.abs(r).max(), 1.0)
+    if info != 0 or np.abs(E @ x - r).max() > tol:
+        x = np.linalg.lstsq(E, r, rcond=None)[0]
+        if np.abs(E @ x - r).max() > tol:
+            return None
+    return x
+
+
+def _by_value(u: np.ndarray, sigma: float, kappa: float, rel: float) -> ActiveSet:
+    """Bounds that ``u`` meets within ``rel`` max(sigma, 1), and whether c u meets kappa."""
+    tol = rel * max(sigma, 1.0)
+    lo = u <= tol
+    hi = (u >= sigma - tol) & ~lo
+    return lo, hi, bool(_C @ u >= kappa - 1e-6 * max(abs(kappa), 1e-3))
+
+
+def _by_duals(z: np.ndarray, s: np.ndarray) -> ActiveSet:
+    """Constraints whose dual exceeds their slack: the interior point's own active set."""
+    lo = z[_LO] > s[_LO]
+    hi = (z[_HI] > s[_HI]) & ~lo
+    return lo, hi, bool(z[_CROW] > s[_CROW])
 
 
 def _on_active_set(
-    u: np.ndarray, E_all: np.ndarray, m: np.ndarray, sigma: float, kappa: float, tol: float
+    u: np.ndarray,
+    E_all: np.ndarray,
+    m: np.ndarray,
+    sigma: float,
+    kappa: float,
+    active: ActiveSet,
 ) -> np.ndarray | None:
-    """With the bounds within ``tol`` of ``u`` fixed and the compression row, if active, as
-    an equality, the least-norm point of the remaining affine set solves the QP. It is
-    returned only if it is feasible and no worse than ``u``."""
-    lo = u <= tol
-    hi = (u >= sigma - tol) & ~lo
+    """With the ``active`` bounds fixed and the compression row, if active, as an equality,
+    the least-norm point of the remaining affine set solves the QP. It is returned only if
+    it is feasible and no worse than ``u``."""
+    lo, hi, c_active = active
     free = ~(lo | hi)
     fixed = hi * sigma
-    c_active = _C @ u >= kappa - 1e-6 * max(abs(kappa), 1e-3)
     n_rows = 4 if c_active else 3
     E = E_all[:n_rows]
     r = np.append(m, kappa)[:n_rows] - E @ fixed
     x = fixed
     if free.any():
         Ef = E[:, free]
-        # least-norm point of {Ef x = r}: x = Ef^T (Ef Ef^T)^-1 r (LAPACK directly: this
-        # runs twice per analysis and numpy's wrapper costs more than the 4x4 solve)
-        _, _, y, info = dgesv(Ef @ Ef.T, r)
-        if info != 0:
-            return None  # the chosen active set is degenerate
-        sol = Ef.T @ y
-        if np.abs(Ef @ sol - r).max() > 1e-9 * max(np.abs(r).max(), 1.0):
+        sol = _least_norm(Ef, r)
+        if sol is None:
             return None  # the chosen active set admits no exact solution
         x = fixed.copy()
         x[free] = sol
@@ -280,10 +361,20 @@ def distribute(
             return _failed(lp.status, exceeds)
         c_star = R[2] + scale_c * float(_C @ lp.x)
         kappa = float(_C @ lp.x) + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
-        qp = progs.unique.solve(np.array([rho, *m, sigma, kappa]))
+        p = np.array([rho, *m, sigma, kappa])
+        qp = progs.unique.solve(p)
         if not qp.ok:
             return _failed(qp.status, exceeds)
-        u = _polish(np.clip(qp.x, 0.0, sigma), E_all, m, sigma, kappa)
+        u = _polish(qp, E_all, m, sigma, kappa)
+        if u is None:
+            # a near-degenerate optimum the default tolerance leaves unresolved (rare):
+            # solve again, tightly, and polish from there
+            qp = progs.unique.solve_with(p, TIGHT)
+            if not qp.ok:
+                return _failed(qp.status, exceeds)
+            u = _polish(qp, E_all, m, sigma, kappa)
+            if u is None:
+                u = _balanced(np.clip(qp.x, 0.0, sigma), E_all[:3], m, sigma)
         return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
 
     min_intensity = solve_at(sigma_mi)
