@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import clarabel
 import cvxpy as cp
@@ -100,7 +101,7 @@ class CompiledProgram:
 
         def compile_at(
             p: np.ndarray,
-        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, object]:
+        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Any]:
             offset = 0
             for par, k in zip(parameters, sizes, strict=True):
                 par.value = p[offset] if par.ndim == 0 else p[offset : offset + k]
