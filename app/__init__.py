@@ -1,0 +1,1 @@
+"""The HTTP service: a thin FastAPI layer over ``ssp_core``."""

@@ -1,0 +1,38 @@
+"""Calls into ``ssp_core``, off the event loop and within the request timeout.
+
+The core is CPU-bound; running it in a worker thread keeps the health endpoints
+answering while it works. A computation that outlives ``request_timeout_s`` answers
+a 503 problem; its thread is abandoned and finishes on its own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TypeVar
+
+import anyio
+import anyio.to_thread
+from fastapi import Request
+
+from .errors import TIMEOUT, ProblemError
+from .settings import Settings
+
+T = TypeVar("T")
+
+
+def settings_of(request: Request) -> Settings:
+    settings: Settings = request.app.state.settings
+    return settings
+
+
+async def run_core(request: Request, fn: Callable[..., T], *args: object) -> T:
+    timeout = settings_of(request).request_timeout_s
+    try:
+        with anyio.fail_after(timeout):
+            return await anyio.to_thread.run_sync(fn, *args, abandon_on_cancel=True)
+    except TimeoutError:
+        raise ProblemError(
+            TIMEOUT,
+            f"the computation took longer than {timeout:g} s; send fewer items per call",
+            headers={"Retry-After": "1"},
+        ) from None

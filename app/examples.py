@@ -1,0 +1,246 @@
+"""Request examples for Swagger's example picker (and for the tests, which post them all).
+
+WE1–WE5 are MODEL.md §11's worked examples, translated from its prose; their expected
+results are tabulated there. An example that should not answer 200 says so in
+``x-expected-status``.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+HANGING = {"vertical_deg": -90, "horizontal_deg": 90}
+FORWARD = {"vertical_deg": 0, "horizontal_deg": 90}
+OUT_TO_SIDE = {"vertical_deg": 0, "horizontal_deg": 0}
+ERECT = {"flexion_deg": 90, "lateral_bend_deg": 0, "axial_rotation_deg": 0}
+
+
+def side(upper_arm: dict[str, Any], forearm: dict[str, Any], legs: tuple[float, float] = (90, 90)):
+    return {
+        "upper_arm": dict(upper_arm),
+        "forearm": dict(forearm),
+        "upper_leg_deg": legs[0],
+        "lower_leg_deg": legs[1],
+    }
+
+
+def down(magnitude_n: float) -> dict[str, Any]:
+    """A weight held in the hand: the force on the hand points straight down."""
+    return {"magnitude_n": magnitude_n, "vertical_deg": -90, "horizontal_deg": 90}
+
+
+API_EXAMPLE: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 50},
+    "posture": {
+        "trunk": {"flexion_deg": 48, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
+        "right": side(
+            {"vertical_deg": -60, "horizontal_deg": 69},
+            {"vertical_deg": -45, "horizontal_deg": 104},
+            (135, 90),
+        ),
+        "left": side(
+            {"vertical_deg": -60, "horizontal_deg": 69},
+            {"vertical_deg": -45, "horizontal_deg": 104},
+            (135, 90),
+        ),
+    },
+    "hand_loads": {"right": down(44.5), "left": down(44.5)},
+    "options": {"limits": "niosh", "support": "both"},
+}
+
+WE1: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 50},
+    "posture": {"trunk": ERECT, "right": side(HANGING, HANGING), "left": side(HANGING, HANGING)},
+}
+
+WE2: dict[str, Any] = {
+    "subject": {"sex": "female", "percentile": 50},
+    "posture": {
+        "trunk": {"flexion_deg": 30, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
+        "right": side(HANGING, HANGING),
+        "left": side(HANGING, HANGING),
+    },
+    "hand_loads": {"right": down(98.1), "left": down(98.1)},
+}
+
+WE3: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 95},
+    "posture": {
+        "trunk": {"flexion_deg": 70, "lateral_bend_deg": 10, "axial_rotation_deg": 20},
+        "right": side(FORWARD, FORWARD, (100, 80)),
+        "left": side(HANGING, HANGING, (100, 80)),
+    },
+    "hand_loads": {"right": down(50)},
+}
+
+PUSH_FORWARD = {"magnitude_n": 100, "vertical_deg": 0, "horizontal_deg": -90}
+WE4: dict[str, Any] = {
+    "subject": {"sex": "female", "percentile": 5},
+    "posture": {"trunk": ERECT, "right": side(FORWARD, FORWARD), "left": side(FORWARD, FORWARD)},
+    "hand_loads": {"right": PUSH_FORWARD, "left": dict(PUSH_FORWARD)},
+}
+
+WE5: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 50},
+    "posture": {
+        "trunk": ERECT,
+        "right": side(OUT_TO_SIDE, OUT_TO_SIDE),
+        "left": side(HANGING, HANGING),
+    },
+    "hand_loads": {"right": {"magnitude_n": 100, "vertical_deg": 0, "horizontal_deg": 90}},
+    "options": {"support": "right"},
+}
+
+# A 15 kg box lifted from the floor: deep squat (knees flexed 105°, hips well behind the
+# knees), trunk leaning 55° forward of vertical, arms reaching down in front of the knees.
+FLOOR_LIFT: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 50},
+    "posture": {
+        "trunk": {"flexion_deg": 35, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
+        "right": side(
+            {"vertical_deg": -75, "horizontal_deg": 90},
+            {"vertical_deg": -80, "horizontal_deg": 90},
+            (160, 55),
+        ),
+        "left": side(
+            {"vertical_deg": -75, "horizontal_deg": 90},
+            {"vertical_deg": -80, "horizontal_deg": 90},
+            (160, 55),
+        ),
+    },
+    "hand_loads": {"right": down(73.575), "left": down(73.575)},
+    "options": {"limits": "niosh", "support": "both"},
+}
+
+EXPLICIT_SUBJECT: dict[str, Any] = {
+    "subject": {"sex": "female", "stature_m": 1.68, "mass_kg": 64},
+    "posture": copy.deepcopy(API_EXAMPLE["posture"]),
+    "hand_loads": {"right": down(60)},
+    "options": {
+        "limits": {"action_n": 3000, "maximum_n": 6000},
+        "trunk": {"depth_m": 0.2, "width_m": 0.3},
+        "intensity_cap_n_per_cm2": 80,
+    },
+}
+
+LIFTED_OFF: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 50},
+    "posture": {"trunk": ERECT, "right": side(FORWARD, FORWARD), "left": side(FORWARD, FORWARD)},
+    "hand_loads": {
+        "right": {"magnitude_n": 1000, "vertical_deg": 90, "horizontal_deg": 90},
+        "left": {"magnitude_n": 1000, "vertical_deg": 90, "horizontal_deg": 90},
+    },
+}
+
+
+def _example(
+    summary: str,
+    description: str,
+    value: Any,
+    status: int = 200,
+    item_errors: tuple[int, ...] = (),
+) -> dict[str, Any]:
+    """An OpenAPI example; ``x-expected-status`` and ``x-expected-item-errors`` (the
+    batch items that answer an error) say what the tests expect when they post it."""
+    ex: dict[str, Any] = {"summary": summary, "description": description, "value": value}
+    if status != 200:
+        ex["x-expected-status"] = status
+    if item_errors:
+        ex["x-expected-item-errors"] = list(item_errors)
+    return ex
+
+
+ANALYSIS_EXAMPLES: dict[str, dict[str, Any]] = {
+    "api": _example(
+        "Stooped lift, 44.5 N in each hand",
+        "The example of the API reference: trunk flexed 48°, hips flexed, "
+        "a 4.5 kg load in each hand.",
+        API_EXAMPLE,
+    ),
+    "floor_lift": _example(
+        "Lifting a 15 kg box from the floor (squat)",
+        "Deep squat with the trunk leaning forward; the box's weight split between the hands.",
+        FLOOR_LIFT,
+    ),
+    "we1": _example(
+        "WE1: standing erect, no load",
+        "MODEL.md §11 WE1: male P50, erect, arms hanging. L5/S1 compression ≈ 339 N.",
+        WE1,
+    ),
+    "we2": _example(
+        "WE2: stooping 60° with 10 kg in each hand",
+        "MODEL.md §11 WE2: female P50, flexion 30°, 98.1 N down in each hand. "
+        "L5/S1 compression ≈ 3392 N; the COP lies beyond the toes (unacceptable balance).",
+        WE2,
+    ),
+    "we3": _example(
+        "WE3: bent, twisted, one arm forward with 50 N",
+        "MODEL.md §11 WE3: male P95, flexion 70°, bend 10°, rotation 20°; right arm forward "
+        "holding 50 N; knees slightly flexed. L5/S1 compression ≈ 3248 N.",
+        WE3,
+    ),
+    "we4": _example(
+        "WE4: pushing forward with both hands",
+        "MODEL.md §11 WE4: female P5, erect, arms forward, each hand pushing with 100 N "
+        "(the force on the hand points backward). The rectus branch of the back model.",
+        WE4,
+    ),
+    "we5": _example(
+        "WE5: one-armed pull, standing on the right foot",
+        "MODEL.md §11 WE5: male P50, right arm out to the side, the hand pulled forward with "
+        "100 N; support on the right foot only.",
+        WE5,
+    ),
+    "explicit_subject": _example(
+        "Stature and mass given, custom limits and trunk size",
+        "A subject given by stature and mass instead of a percentile, with every option set.",
+        EXPLICIT_SUBJECT,
+    ),
+    "lifted_off": _example(
+        "Rejected (422): the hand loads lift the subject off the ground",
+        "2000 N pulling the hands up exceeds the body weight: the task is invalid.",
+        LIFTED_OFF,
+        422,
+    ),
+}
+
+BAD_ITEM = copy.deepcopy(WE1)
+BAD_ITEM["posture"]["trunk"]["flexion_deg"] = 200
+
+BATCH_EXAMPLES: dict[str, dict[str, Any]] = {
+    "mixed": _example(
+        "Three tasks, one of them invalid",
+        "The second item's trunk flexion is out of range: that item gets its own 422 problem, "
+        "the others are analysed, and the call answers 200.",
+        {"items": [WE1, BAD_ITEM, API_EXAMPLE]},
+        item_errors=(1,),
+    ),
+    "worked": _example(
+        "The worked examples WE1–WE5",
+        "MODEL.md §11's five worked examples in one call.",
+        {"items": [WE1, WE2, WE3, WE4, WE5]},
+    ),
+}
+
+L4L5_EXAMPLES: dict[str, dict[str, Any]] = {
+    "api": _example(
+        "Upright trunk, forward-held load",
+        "450 N of upper body and a 49 N·m flexing moment, trunk 0.22 m × 0.32 m.",
+        {
+            "force_n": [0, 0, -450],
+            "moment_nm": [-49, 0, 0],
+            "trunk": {"depth_m": 0.22, "width_m": 0.32},
+            "intensity_cap_n_per_cm2": 100,
+        },
+    ),
+    "twisting": _example(
+        "Twisting and bending",
+        "An axial twisting moment with some lateral bending, on a small trunk.",
+        {
+            "force_n": [0, 30, -400],
+            "moment_nm": [-20, 15, 25],
+            "trunk": {"depth_m": 0.19, "width_m": 0.29},
+        },
+    ),
+}

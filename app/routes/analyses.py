@@ -1,0 +1,175 @@
+"""POST /v1/analyses and POST /v1/analyses:batch."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from typing import Annotated, Any
+
+import orjson
+from fastapi import APIRouter, Body, Query, Request, Response
+from pydantic import ValidationError
+
+import ssp_core
+
+from .. import schemas, selection
+from ..compute import run_core, settings_of
+from ..errors import (
+    BATCH_TOO_LARGE,
+    INVALID_TASK,
+    VALIDATION,
+    ProblemError,
+    ProblemType,
+    field_error,
+    invalid_input_error,
+    problem,
+    pydantic_errors,
+)
+from ..examples import ANALYSIS_EXAMPLES, BATCH_EXAMPLES
+from ..metrics import Metrics
+from ..openapi import problem_responses
+from ..routing import JSONResponse, Route
+
+router = APIRouter(prefix="/v1", tags=["analyses"], route_class=Route)
+
+
+def core_task(task: schemas.Task) -> ssp_core.Task:
+    """The core's task from the validated body (the core checks it once more)."""
+    return ssp_core.Task.from_dict(task.model_dump(exclude_none=True))
+
+
+def _metrics(request: Request) -> Metrics:
+    metrics: Metrics = request.app.state.metrics
+    return metrics
+
+
+@router.post(
+    "/analyses",
+    response_model=schemas.Analysis,
+    summary="Analyse one task",
+    response_description="The analysis.",
+    responses=problem_responses(400, 401, 413, 415, 422, 503),
+)
+async def analyze_task(
+    request: Request,
+    task: Annotated[schemas.Task, Body(openapi_examples=ANALYSIS_EXAMPLES)],
+) -> Response:
+    """The full analysis of one task: joint loads, low back, limits, ground, balance.
+
+    A task whose hand loads lift the subject off the ground is a 422 naming
+    `/hand_loads`.
+    """
+    try:
+        result = await run_core(request, ssp_core.analyze, core_task(task))
+    except ssp_core.InvalidInput:
+        _metrics(request).count_analyses(ok=0, invalid=1)
+        raise
+    _metrics(request).count_analyses(ok=1, invalid=0)
+    return JSONResponse(result)
+
+
+def _item_problem(
+    kind: ProblemType, detail: str, errors: list[dict[str, Any]], index: int
+) -> dict[str, Any]:
+    return problem(kind, f"item {index}: {detail}", errors)
+
+
+def _prepare(index: int, item: Any) -> ssp_core.Task | dict[str, Any]:
+    """The core's task for one batch item, or that item's problem."""
+    prefix = ("items", index)
+    try:
+        task = schemas.Task.model_validate(item)
+    except ValidationError as exc:
+        errors = pydantic_errors(exc.errors(include_url=False), schemas.Task, prefix)
+        n = len(errors)
+        detail = f"{n} field{'s' if n != 1 else ''} failed validation; see errors"
+        return _item_problem(VALIDATION, detail, errors, index)
+    try:
+        return core_task(task)
+    except ssp_core.InvalidInput as exc:
+        return _item_problem(
+            INVALID_TASK, exc.message, [invalid_input_error(exc, f"/items/{index}")], index
+        )
+
+
+def encode_result(fields: selection.Tree | None, result: Any) -> Any:
+    """One analysis as JSON bytes (pruned to ``fields``); an InvalidInput as it is.
+
+    Applied where the analysis ran (a worker process for a large batch), so that only
+    bytes travel back.
+    """
+    if isinstance(result, ssp_core.InvalidInput):
+        return result
+    return orjson.dumps(result if fields is None else selection.prune(result, fields))
+
+
+def run_batch(
+    items: Sequence[Any], fields: selection.Tree | None, analyzer: ssp_core.ParallelAnalyzer
+) -> tuple[bytes, int]:
+    """The response body (every item's result or problem, in order) and the count of results."""
+    parts: list[bytes] = []
+    valid: list[ssp_core.Task] = []
+    slots: list[int] = []
+    for i, item in enumerate(items):
+        prepared = _prepare(i, item)
+        if isinstance(prepared, ssp_core.Task):
+            slots.append(i)
+            valid.append(prepared)
+            parts.append(b"")
+        else:
+            parts.append(orjson.dumps({"index": i, "error": prepared}))
+    ok = 0
+    encoded = analyzer.map(valid, functools.partial(encode_result, fields))
+    for i, result in zip(slots, encoded, strict=True):
+        if isinstance(result, ssp_core.InvalidInput):
+            errors = [invalid_input_error(result, f"/items/{i}")]
+            error = _item_problem(INVALID_TASK, result.message, errors, i)
+            parts[i] = orjson.dumps({"index": i, "error": error})
+        else:
+            ok += 1
+            parts[i] = b'{"index":%d,"result":%b}' % (i, result)
+    return b'{"items":[' + b",".join(parts) + b"]}", ok
+
+
+FIELDS_TEXT = (
+    "Keep only these fields of each result: comma-separated dotted paths into the analysis "
+    "(a path to an object keeps all of it), e.g. `low_back.l5s1.compression_n,balance.status`. "
+    "Absent: the full analysis. Errors are never pruned."
+)
+
+
+@router.post(
+    "/analyses:batch",
+    response_model=schemas.BatchResponse,
+    summary="Analyse many tasks",
+    response_description="One result or problem per task, in request order.",
+    responses=problem_responses(400, 401, 413, 415, 422, 503, path="/v1/analyses:batch"),
+)
+async def analyze_batch(
+    request: Request,
+    batch: Annotated[schemas.Batch, Body(openapi_examples=BATCH_EXAMPLES)],
+    fields: Annotated[
+        str | None, Query(description=FIELDS_TEXT, examples=[selection.EXAMPLE])
+    ] = None,
+) -> Response:
+    """Many tasks in one call, each answered on its own and in order.
+
+    Each item of the response is `{"index": i, "result": analysis}` or
+    `{"index": i, "error": problem}`: one bad item does not fail the others. More items
+    than the service's limit (10 000 by default) is a 413 for the whole call.
+    """
+    limit = settings_of(request).batch_max_items
+    n = len(batch.items)
+    if n > limit:
+        raise ProblemError(
+            BATCH_TOO_LARGE,
+            f"the batch has {n} items; the limit is {limit}",
+            [field_error("/items", f"has {n} items", f"at most {limit} items")],
+        )
+    tree = selection.parse(fields)
+    analyzer = request.app.state.analyzer
+    body, ok = await run_core(request, run_batch, batch.items, tree, analyzer)
+    metrics = _metrics(request)
+    metrics.batch_items.observe(n)
+    metrics.count_analyses(ok=ok, invalid=n - ok)
+    return Response(body, media_type="application/json")

@@ -1,0 +1,139 @@
+"""The request and response plumbing every route shares.
+
+- Bodies must be JSON (415 otherwise) in UTF-8 (400 otherwise), parsed with orjson.
+  Python's ``json`` is the fallback, because it reads the literals ``NaN`` and
+  ``Infinity``: the body is then well-formed enough for validation to name the field
+  (422) instead of a bare 400.
+- Responses are the core's JSON-ready dicts, written by orjson without passing through
+  pydantic again; the ``response_model`` of each route documents them.
+- An unexpected exception in a route answers a 500 problem and is logged there.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Coroutine
+from email.message import Message
+from typing import Any
+
+import orjson
+from fastapi import Request, Response
+from fastapi.exceptions import RequestValidationError
+from fastapi.routing import APIRoute
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.responses import JSONResponse as StarletteJSONResponse
+
+from ssp_core import InvalidInput
+
+from .errors import (
+    INVALID_ENCODING,
+    INVALID_JSON,
+    UNSUPPORTED_MEDIA_TYPE,
+    ProblemError,
+    field_error,
+    internal_error_response,
+)
+
+
+class JSONResponse(StarletteJSONResponse):
+    """``application/json`` written by orjson (the core's dicts hold plain floats)."""
+
+    def render(self, content: Any) -> bytes:
+        return orjson.dumps(content)
+
+
+def parse_json(body: bytes) -> Any:
+    """The JSON value of ``body``; a 400 problem when it is not UTF-8 or not JSON."""
+    try:
+        return orjson.loads(body)
+    except orjson.JSONDecodeError:
+        pass
+    try:
+        text = body.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProblemError(
+            INVALID_ENCODING,
+            f"byte {exc.start} of the body is not valid UTF-8",
+            [field_error("", "is not valid UTF-8", "JSON text encoded in UTF-8 (RFC 8259)")],
+        ) from None
+    try:
+        # accepts NaN and Infinity (and integers beyond 64 bits): validation rejects them
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        where = f"line {exc.lineno} column {exc.colno}"
+        raise ProblemError(
+            INVALID_JSON,
+            f"{exc.msg} at {where} (character {exc.pos})",
+            [field_error("", f"is not well-formed JSON: {exc.msg} at {where}", "a JSON object")],
+        ) from None
+    except RecursionError:
+        raise ProblemError(
+            INVALID_JSON,
+            "the body is nested too deeply",
+            [field_error("", "is nested too deeply", "a JSON object as the schema describes")],
+        ) from None
+
+
+def check_content_type(request: Request) -> None:
+    """415 unless the body is declared JSON (``application/json`` or ``…+json``) in UTF-8."""
+    value = request.headers.get("content-type")
+    headers = request.headers
+    if (
+        value is None
+        and headers.get("content-length", "0") == "0"
+        and ("transfer-encoding" not in headers)
+    ):
+        return  # no body at all: validation says the body is required
+    accepted = "application/json (UTF-8)"
+    if value is not None:
+        message = Message()
+        message["content-type"] = value
+        subtype = message.get_content_subtype()
+        charset = message.get_param("charset")
+        if message.get_content_maintype() == "application" and (
+            subtype == "json" or subtype.endswith("+json")
+        ):
+            if charset is None or str(charset).lower() in ("utf-8", "utf8"):
+                return
+            raise ProblemError(
+                UNSUPPORTED_MEDIA_TYPE,
+                f"JSON must be UTF-8, not charset={charset}",
+                [field_error("", f"charset {charset} is not accepted", accepted)],
+            )
+    raise ProblemError(
+        UNSUPPORTED_MEDIA_TYPE,
+        f"the body must be JSON; got Content-Type {value or '(none)'}",
+        [field_error("", f"Content-Type {value or '(none)'} is not accepted", accepted)],
+    )
+
+
+class JSONBodyRequest(Request):
+    """A request whose ``json()`` is :func:`parse_json`, read once."""
+
+    async def json(self) -> Any:
+        if not hasattr(self, "_json"):
+            self._json = parse_json(await self.body())
+        return self._json
+
+
+PASS_THROUGH = (StarletteHTTPException, RequestValidationError, InvalidInput)
+
+
+class Route(APIRoute):
+    """An ``APIRoute`` with the plumbing above."""
+
+    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        handler = super().get_route_handler()
+        takes_body = self.body_field is not None
+
+        async def route_handler(request: Request) -> Response:
+            if takes_body:
+                check_content_type(request)
+            try:
+                return await handler(JSONBodyRequest(request.scope, request.receive))
+            except PASS_THROUGH:
+                raise  # answered by the problem handlers
+            except Exception as exc:
+                return internal_error_response(request, exc)
+
+        return route_handler

@@ -1,0 +1,130 @@
+"""POST /v1/analyses:batch: order, per-item errors, and the fields parameter."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from app import examples, schemas
+
+
+def batch(client, items, **params):
+    r = client.post("/v1/analyses:batch", json={"items": items}, params=params)
+    assert r.status_code == 200, r.text
+    return r.json()["items"]
+
+
+def test_results_in_request_order_equal_single_analyses(client, conforms):
+    tasks = [examples.WE1, examples.WE2, examples.WE3, examples.WE4, examples.WE5]
+    items = batch(client, tasks)
+    assert [it["index"] for it in items] == [0, 1, 2, 3, 4]
+    for task, item in zip(tasks, items, strict=True):
+        single = client.post("/v1/analyses", json=task).json()
+        assert _close(item["result"], single)  # MODEL.md §5: batch and single agree to 1e-12
+    body = {"items": items}
+    schemas.BatchResponse.model_validate(body)
+    conforms("BatchResponse", body)
+
+
+def _close(a, b, rel=1e-12):
+    """Nested equality with floats within ``rel``."""
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_close(a[k], b[k], rel) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_close(x, y, rel) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) and isinstance(b, float):
+        return a == pytest.approx(b, rel=rel, abs=1e-9)
+    return a == b
+
+
+def test_a_bad_item_fails_alone(client, conforms):
+    bad = copy.deepcopy(examples.WE1)
+    bad["posture"]["trunk"]["flexion_deg"] = 200
+    items = batch(client, [examples.WE1, bad, examples.API_EXAMPLE])
+    assert [sorted(it) for it in items] == [
+        ["index", "result"],
+        ["error", "index"],
+        ["index", "result"],
+    ]
+    error = items[1]["error"]
+    assert error["status"] == 422
+    assert error["type"] == "urn:ssp:problem:validation-error"
+    assert error["errors"] == [
+        {
+            "pointer": "/items/1/posture/trunk/flexion_deg",
+            "message": "200 is out of range",
+            "accepted": "a number from 0 to 180 deg",
+        }
+    ]
+    conforms("BatchResponse", {"items": items})
+
+
+def test_an_item_the_core_rejects_fails_alone(client):
+    items = batch(client, [examples.LIFTED_OFF, examples.WE1])
+    assert items[0]["index"] == 0
+    assert items[0]["error"]["type"] == "urn:ssp:problem:invalid-task"
+    assert [e["pointer"] for e in items[0]["error"]["errors"]] == ["/items/0/hand_loads"]
+    assert "result" in items[1]
+
+
+@pytest.mark.parametrize(("item", "message"), [(5, "must be an object"), ([], "must be an object")])
+def test_an_item_that_is_not_an_object(client, item, message):
+    items = batch(client, [examples.WE1, item])
+    assert items[1]["error"]["errors"][0]["pointer"] == "/items/1"
+    assert items[1]["error"]["errors"][0]["message"] == message
+
+
+def test_empty_batch(client):
+    assert batch(client, []) == []
+
+
+@pytest.mark.parametrize(
+    ("body", "pointer"),
+    [({}, "/items"), ({"items": {}}, "/items"), ({"items": [], "extra": 1}, "/extra")],
+)
+def test_a_bad_envelope_fails_the_call(client, problem, body, pointer):
+    r = client.post("/v1/analyses:batch", json=body)
+    assert [e["pointer"] for e in problem(r, 422, "validation-error")["errors"]] == [pointer]
+
+
+def test_fields_prune_each_result(client, conforms):
+    fields = "low_back.l5s1.compression_n,balance.status,subject"
+    full = batch(client, [examples.WE2])[0]["result"]
+    pruned = batch(client, [examples.WE2, {"bad": 1}], fields=fields)
+    assert pruned[0]["result"] == {
+        "low_back": {"l5s1": {"compression_n": full["low_back"]["l5s1"]["compression_n"]}},
+        "balance": {"status": full["balance"]["status"]},
+        "subject": full["subject"],
+    }
+    assert pruned[1]["error"]["status"] == 422  # errors are never pruned
+    conforms("BatchResponse", {"items": pruned})
+
+
+def test_a_broader_field_keeps_the_whole_object(client):
+    items = batch(client, [examples.WE1], fields="low_back.l5s1.compression_n, low_back")
+    assert items[0]["result"].keys() == {"low_back"}
+    assert items[0]["result"]["low_back"].keys() == {"l5s1", "l4l5"}
+
+
+@pytest.mark.parametrize("fields", ["low_back.l5s1.nope", "", "warnings.0.code"])
+def test_unknown_fields_are_422(client, problem, fields):
+    r = client.post("/v1/analyses:batch", json={"items": [examples.WE1]}, params={"fields": fields})
+    body = problem(r, 422, "validation-error")
+    assert {e["parameter"] for e in body["errors"]} == {"fields"}
+    assert all(e["pointer"] is None for e in body["errors"])
+
+
+def test_worker_processes_give_the_same_answers(client, make_client):
+    """batch_processes > 1 splits a large batch over processes; the answers do not change."""
+    bad = copy.deepcopy(examples.WE1)
+    bad["subject"]["percentile"] = 0
+    tasks = [examples.WE1, examples.WE2, examples.WE3, examples.LIFTED_OFF, bad] * 50
+    fields = "low_back.l5s1,balance.status"
+    parallel = make_client(batch_processes=2)
+    assert parallel.app.state.analyzer.processes == 2
+    there = batch(parallel, tasks, fields=fields)
+    here = batch(client, tasks, fields=fields)
+    assert client.app.state.analyzer.processes == 1
+    assert _close(there, here)
+    assert [("error" in it) for it in there[:5]] == [False, False, False, True, True]

@@ -1,0 +1,315 @@
+"""Every class of bad request gets its RFC 9457 problem, naming the field; never a 500."""
+
+from __future__ import annotations
+
+import copy
+import json
+import logging
+import threading
+
+import pytest
+
+import ssp_core
+from app import examples
+
+JSON = {"content-type": "application/json"}
+
+
+def task(**changes: object) -> dict:
+    """WE1 with ``changes`` applied at dotted paths."""
+    t = copy.deepcopy(examples.WE1)
+    for path, value in changes.items():
+        *parents, leaf = path.split("__")
+        node = t
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return t
+
+
+def only_error(body: dict) -> dict:
+    assert len(body["errors"]) == 1, body["errors"]
+    return body["errors"][0]
+
+
+def test_malformed_json_is_400(client, problem, conforms):
+    r = client.post("/v1/analyses", content=b'{"subject": {"sex": "male",}', headers=JSON)
+    body = problem(r, 400, "invalid-json")
+    assert only_error(body)["pointer"] == ""
+    assert "line 1" in body["detail"]
+    conforms("Problem", body)
+
+
+def test_invalid_utf8_is_400(client, problem):
+    r = client.post("/v1/analyses", content=b'{"subject": "\xff\xfe"}', headers=JSON)
+    body = problem(r, 400, "invalid-encoding")
+    assert "UTF-8" in only_error(body)["accepted"]
+
+
+def test_wrong_type_is_422_naming_the_field(client, problem, conforms):
+    r = client.post("/v1/analyses", json=task(posture__trunk__flexion_deg="90"))
+    body = problem(r, 422, "validation-error")
+    assert only_error(body) == {
+        "pointer": "/posture/trunk/flexion_deg",
+        "message": "must be a number",
+        "accepted": "a number from 0 to 180 deg",
+    }
+    conforms("Problem", body)
+
+
+def test_out_of_range_is_422_with_the_accepted_range(client, problem):
+    r = client.post(
+        "/v1/analyses",
+        json=task(posture__right__upper_arm={"vertical_deg": -91, "horizontal_deg": 90}),
+    )
+    assert only_error(problem(r, 422)) == {
+        "pointer": "/posture/right/upper_arm/vertical_deg",
+        "message": "-91 is out of range",
+        "accepted": "a number from -90 to 90 deg",
+    }
+
+
+@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity"])
+def test_nan_and_infinity_are_422_naming_the_field(client, problem, literal):
+    text = json.dumps(task()).replace('"flexion_deg": 90', f'"flexion_deg": {literal}')
+    assert literal in text
+    r = client.post("/v1/analyses", content=text.encode(), headers=JSON)
+    error = only_error(problem(r, 422, "validation-error"))
+    assert error["pointer"] == "/posture/trunk/flexion_deg"
+    assert "finite" in error["message"]
+
+
+def test_unknown_field_is_422(client, problem):
+    t = task()
+    t["posture"]["trunk"]["flexion"] = 90
+    error = only_error(problem(client.post("/v1/analyses", json=t), 422))
+    assert error["pointer"] == "/posture/trunk/flexion"
+    assert error["message"] == "is not a known field"
+    assert "flexion_deg" in error["accepted"]
+
+
+def test_missing_field_is_422(client, problem):
+    t = task()
+    del t["posture"]["left"]["lower_leg_deg"]
+    error = only_error(problem(client.post("/v1/analyses", json=t), 422))
+    assert error["pointer"] == "/posture/left/lower_leg_deg"
+    assert error["message"] == "is required"
+    assert error["accepted"] == "a number from 0 to 180 deg"
+
+
+def test_every_bad_field_is_named(client, problem):
+    t = task(posture__trunk__flexion_deg=-1, posture__trunk__axial_rotation_deg=100)
+    del t["posture"]["right"]
+    body = problem(client.post("/v1/analyses", json=t), 422)
+    assert sorted(e["pointer"] for e in body["errors"]) == [
+        "/posture/right",
+        "/posture/trunk/axial_rotation_deg",
+        "/posture/trunk/flexion_deg",
+    ]
+    assert body["detail"].startswith("3 fields")
+
+
+def test_percentile_and_stature_together_is_422(client, problem):
+    t = task(subject={"sex": "male", "percentile": 50, "stature_m": 1.8, "mass_kg": 80})
+    error = only_error(problem(client.post("/v1/analyses", json=t), 422))
+    assert error["pointer"] == "/subject/percentile"
+    assert "not both" in error["message"]
+    assert error["accepted"] == "percentile alone, or stature_m with mass_kg"
+
+
+@pytest.mark.parametrize(
+    ("subject", "pointer"),
+    [
+        ({"sex": "male"}, "/subject/percentile"),
+        ({"sex": "male", "stature_m": 1.8}, "/subject/mass_kg"),
+        ({"sex": "other", "percentile": 50}, "/subject/sex"),
+    ],
+)
+def test_incomplete_subject_is_422(client, problem, subject, pointer):
+    error = only_error(problem(client.post("/v1/analyses", json=task(subject=subject)), 422))
+    assert error["pointer"] == pointer
+
+
+@pytest.mark.parametrize(
+    ("limits", "pointer", "accepted"),
+    [
+        ("osha", "/options/limits", '"niosh" | "3dsspp"'),
+        (5, "/options/limits", '"niosh" | "3dsspp" | {"action_n", "maximum_n"}'),
+        ({"action_n": 6000, "maximum_n": 3000}, "/options/limits/action_n", None),
+        ({"action_n": 3000}, "/options/limits/maximum_n", "a number above 0 and at most 20000 N"),
+    ],
+)
+def test_bad_limits_are_422(client, problem, limits, pointer, accepted):
+    t = task(options={"limits": limits})
+    error = only_error(problem(client.post("/v1/analyses", json=t), 422))
+    assert error["pointer"] == pointer
+    if accepted is not None:
+        assert error["accepted"] == accepted
+
+
+@pytest.mark.parametrize(
+    "content_type",
+    ["text/plain", "application/x-www-form-urlencoded", "application/json; charset=latin-1"],
+)
+def test_wrong_content_type_is_415(client, problem, content_type):
+    r = client.post(
+        "/v1/analyses", content=json.dumps(task()).encode(), headers={"content-type": content_type}
+    )
+    problem(r, 415, "unsupported-media-type")
+
+
+def test_missing_content_type_with_a_body_is_415(client, problem):
+    r = client.post("/v1/analyses", content=json.dumps(task()).encode())
+    problem(r, 415, "unsupported-media-type")
+
+
+def test_json_suffix_content_type_is_accepted(client):
+    r = client.post(
+        "/v1/analyses",
+        content=json.dumps(task()).encode(),
+        headers={"content-type": "application/merge-patch+json; charset=UTF-8"},
+    )
+    assert r.status_code == 200
+
+
+def test_empty_body_is_422(client, problem):
+    error = only_error(problem(client.post("/v1/analyses", headers=JSON), 422))
+    assert error["pointer"] == ""
+    assert error["message"] == "a request body is required"
+
+
+def test_body_over_the_limit_by_content_length_is_413(make_client, problem):
+    c = make_client(max_body_bytes=2048)
+    big = json.dumps({"items": [task()] * 10}).encode()
+    assert len(big) > 2048
+    body = problem(
+        c.post("/v1/analyses:batch", content=big, headers=JSON), 413, "content-too-large"
+    )
+    assert "2048" in body["errors"][0]["accepted"]
+    # a small body still goes through
+    assert c.post("/v1/analyses", json=task()).status_code == 200
+
+
+def test_streamed_body_over_the_limit_is_413(make_client, problem):
+    """No Content-Length (chunked): the bytes are counted as they arrive."""
+    c = make_client(max_body_bytes=2048)
+    chunk = json.dumps(task()).encode()
+    sent = []
+
+    def chunks():
+        for _ in range(100):
+            sent.append(len(chunk))
+            yield chunk
+
+    r = c.post("/v1/analyses", content=chunks(), headers=JSON)
+    problem(r, 413, "content-too-large")
+
+
+def test_batch_over_its_item_limit_is_413(make_client, problem):
+    c = make_client(batch_max_items=3)
+    body = problem(
+        c.post("/v1/analyses:batch", json={"items": [task()] * 4}), 413, "batch-too-large"
+    )
+    assert body["errors"] == [
+        {"pointer": "/items", "message": "has 4 items", "accepted": "at most 3 items"}
+    ]
+    assert c.post("/v1/analyses:batch", json={"items": [task()] * 3}).status_code == 200
+
+
+def test_hand_loads_lifting_the_subject_is_422(client, problem, conforms):
+    r = client.post("/v1/analyses", json=examples.LIFTED_OFF)
+    body = problem(r, 422, "invalid-task")
+    error = only_error(body)
+    assert error["pointer"] == "/hand_loads"
+    assert "lift" in error["message"]
+    conforms("Problem", body)
+
+
+def test_l4l5_vectors_are_checked(client, problem):
+    load = copy.deepcopy(examples.L4L5_EXAMPLES["api"]["value"])
+    load["force_n"] = [0, -450]
+    error = only_error(problem(client.post("/v1/lowback/l4l5", json=load), 422))
+    assert error["pointer"] == "/force_n"
+    text = json.dumps({**load, "force_n": [0, 0, -450]}).replace("-450", "NaN")
+    error = only_error(problem(client.post("/v1/lowback/l4l5", content=text, headers=JSON), 422))
+    assert error["pointer"] == "/force_n/2"
+
+
+def test_l4l5_load_out_of_the_core_range_is_422(client, problem):
+    load = copy.deepcopy(examples.L4L5_EXAMPLES["api"]["value"])
+    load["force_n"] = [2e6, 0, -450]
+    body = problem(client.post("/v1/lowback/l4l5", json=load), 422, "invalid-task")
+    assert only_error(body)["pointer"] == "/force_n/0"
+
+
+def test_l4l5_requires_the_trunk(client, problem):
+    load = copy.deepcopy(examples.L4L5_EXAMPLES["api"]["value"])
+    del load["trunk"]
+    assert (
+        only_error(problem(client.post("/v1/lowback/l4l5", json=load), 422))["pointer"] == "/trunk"
+    )
+
+
+def test_not_found_is_a_problem(client, problem):
+    body = problem(client.get("/v1/nothing"), 404)
+    assert body["type"] == "about:blank"
+    assert body["title"] == "Not Found"
+
+
+def test_method_not_allowed_is_a_problem(client, problem):
+    r = client.get("/v1/analyses")
+    body = problem(r, 405)
+    assert r.headers["allow"] == "POST"
+    assert "POST" in body["detail"]
+
+
+def test_unexpected_error_is_a_500_problem_without_the_trace(
+    make_client, problem, monkeypatch, caplog
+):
+    def broken(_task):
+        raise RuntimeError("secret internals")
+
+    c = make_client(raise_server_exceptions=False)
+    monkeypatch.setattr(ssp_core, "analyze", broken)
+    with caplog.at_level(logging.ERROR, logger="app"):
+        r = c.post("/v1/analyses", json=task())
+    body = problem(r, 500, "internal-error")
+    assert "secret" not in r.text
+    assert any("secret internals" in str(rec.exc_info[1]) for rec in caplog.records if rec.exc_info)
+    assert body["instance"] == "/v1/analyses"
+
+
+def test_computation_over_the_time_limit_is_503(make_client, problem, monkeypatch):
+    release = threading.Event()
+
+    def stuck(_task):
+        release.wait(30)
+        raise RuntimeError("released")
+
+    c = make_client(request_timeout_s=0.05)
+    monkeypatch.setattr(ssp_core, "analyze", stuck)
+    try:
+        r = c.post("/v1/analyses", json=task())
+    finally:
+        release.set()
+    problem(r, 503, "computation-timeout")
+    assert r.headers["retry-after"] == "1"
+
+
+@pytest.mark.parametrize(
+    "raw",
+    [
+        b"[" * 100_000 + b"]" * 100_000,  # nesting beyond any parser's depth
+        b'{"subject": {"sex": "male", "percentile": 1' + b"0" * 400 + b"}}",  # a huge integer
+        b'{"subject": {"\\ud800": 1}}',  # a lone surrogate in a key
+        b"null",
+        b'"a string"',
+        b"[]",
+        b"\xef\xbb\xbf{}",  # a UTF-8 byte-order mark
+    ],
+)
+def test_odd_bodies_are_client_errors(client, problem, raw):
+    for path in ("/v1/analyses", "/v1/analyses:batch", "/v1/lowback/l4l5"):
+        r = client.post(path, content=raw, headers=JSON)
+        assert 400 <= r.status_code < 500, (path, r.status_code, r.text[:200])
+        problem(r, r.status_code)

@@ -1,0 +1,168 @@
+"""The committed schema is the served one, and every example in it does what it says."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import jsonschema_rs
+import pytest
+
+from app import openapi
+
+COMMITTED = Path(__file__).resolve().parents[1] / "openapi" / "openapi.json"
+SCHEMA = json.loads(COMMITTED.read_text(encoding="utf-8"))
+
+
+def request_examples() -> list[tuple[str, str, str, dict[str, Any]]]:
+    found = []
+    for path, item in SCHEMA["paths"].items():
+        for method, op in item.items():
+            content = op.get("requestBody", {}).get("content", {})
+            for name, example in content.get("application/json", {}).get("examples", {}).items():
+                found.append((method, path, name, example))
+    return found
+
+
+EXAMPLES = request_examples()
+
+
+def response_schema(method: str, path: str, status: int) -> tuple[str, dict[str, Any]]:
+    """The documented media type and schema of a response (validatable on its own)."""
+    response = SCHEMA["paths"][path][method]["responses"][str(status)]
+    ((media_type, content),) = response["content"].items()
+    return media_type, {**content["schema"], "components": SCHEMA["components"]}
+
+
+def test_committed_schema_is_the_served_one(client):
+    served = openapi.render(client.get("/openapi.json").json())
+    assert served == COMMITTED.read_text(encoding="utf-8"), (
+        "openapi/openapi.json is out of date: run python scripts/gen_openapi.py"
+    )
+
+
+def test_every_operation_has_examples():
+    posts = {(m, p) for p, item in SCHEMA["paths"].items() for m in item if m == "post"}
+    with_examples = {(m, p) for m, p, _, _ in EXAMPLES}
+    assert posts == with_examples
+    assert {name for m, p, name, _ in EXAMPLES if p == "/v1/analyses"} >= {
+        "api",
+        "floor_lift",
+        "we1",
+        "we2",
+        "we3",
+        "we4",
+        "we5",
+    }
+
+
+@pytest.mark.parametrize(
+    ("method", "path", "name", "example"), EXAMPLES, ids=[f"{p}:{n}" for _, p, n, _ in EXAMPLES]
+)
+def test_example_answers_what_it_documents(client, method, path, name, example):
+    status = example.get("x-expected-status", 200)
+    r = client.request(method, path, json=example["value"])
+    assert r.status_code == status, r.text[:500]
+    media_type, schema = response_schema(method, path, status)
+    assert r.headers["content-type"].startswith(media_type)
+    errors = [e.message for e in jsonschema_rs.Draft202012Validator(schema).iter_errors(r.json())]
+    assert not errors, errors[:5]
+    if path == "/v1/analyses:batch":
+        failed = [it["index"] for it in r.json()["items"] if "error" in it]
+        assert failed == example.get("x-expected-item-errors", [])
+
+
+def test_operation_ids_are_clean():
+    ids = [op["operationId"] for item in SCHEMA["paths"].values() for op in item.values()]
+    assert sorted(ids) == sorted(
+        [
+            "analyze_task",
+            "analyze_batch",
+            "l4l5_distribution",
+            "get_populations",
+            "livez",
+            "readyz",
+            "metrics",
+        ]
+    )
+
+
+def test_errors_are_documented_as_problem_json():
+    for path, item in SCHEMA["paths"].items():
+        for op in item.values():
+            for code, response in op["responses"].items():
+                if code[0] in "45":
+                    assert list(response["content"]) == ["application/problem+json"], (path, code)
+
+
+def _properties(component: dict[str, Any]):
+    yield from component.get("properties", {}).items()
+
+
+def _number(prop: dict[str, Any]) -> dict[str, Any] | None:
+    """The numeric branch of a property (plain or nullable), if it is a number."""
+    for branch in [prop, *prop.get("anyOf", [])]:
+        if branch.get("type") == "number":
+            return branch
+    return None
+
+
+REQUEST_COMPONENTS = [
+    "Task",
+    "Subject",
+    "Posture",
+    "Trunk",
+    "Side",
+    "Segment",
+    "HandLoads",
+    "HandLoad",
+    "Options",
+    "CustomLimits",
+    "TrunkSize",
+    "Batch",
+    "L4L5Load",
+]
+
+
+@pytest.mark.parametrize("name", REQUEST_COMPONENTS)
+def test_every_request_field_is_described_with_its_range(name):
+    component = SCHEMA["components"]["schemas"][name]
+    assert component.get("additionalProperties") is False  # unknown fields are rejected
+    for field, prop in _properties(component):
+        if field in ("subject", "posture", "trunk", "right", "left", "upper_arm", "forearm"):
+            continue  # objects: described by their own component
+        assert prop.get("description"), (name, field)
+        number = _number(prop)
+        if number is not None:
+            assert "maximum" in number, (name, field)
+            assert "minimum" in number or "exclusiveMinimum" in number, (name, field)
+            if not field.endswith("percentile"):
+                assert prop.get("x-unit"), (name, field)
+
+
+def test_every_numeric_response_field_has_a_description():
+    for name, component in SCHEMA["components"]["schemas"].items():
+        if name in REQUEST_COMPONENTS:
+            continue
+        for field, prop in _properties(component):
+            is_array_of_numbers = (
+                prop.get("type") == "array" and prop.get("items", {}).get("type") == "number"
+            )
+            if _number(prop) is not None or is_array_of_numbers:
+                assert prop.get("description"), (name, field)
+
+
+def test_documented_response_examples_fit_their_schemas():
+    checked = 0
+    for path, item in SCHEMA["paths"].items():
+        for method, op in item.items():
+            for code, response in op["responses"].items():
+                for content in response.get("content", {}).values():
+                    if "example" in content:
+                        schema = {**content["schema"], "components": SCHEMA["components"]}
+                        validator = jsonschema_rs.Draft202012Validator(schema)
+                        errors = [e.message for e in validator.iter_errors(content["example"])]
+                        assert not errors, (method, path, code, errors)
+                        checked += 1
+    assert checked >= 15
