@@ -67,7 +67,6 @@ RUN groupadd --gid 10001 ssp \
             --shell /usr/sbin/nologin ssp
 
 COPY --from=builder /opt/venv /opt/venv
-COPY docker/entrypoint.py /opt/ssp/entrypoint.py
 
 WORKDIR /opt/ssp
 USER 10001:10001
@@ -76,4 +75,5 @@ EXPOSE 8000
 HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
     CMD ["python", "-c", "import os, urllib.request; urllib.request.urlopen('http://127.0.0.1:' + os.environ.get('SSP_PORT', '8000') + '/livez', timeout=4)"]
 
-CMD ["python", "/opt/ssp/entrypoint.py"]
+# exec form: python is PID 1 and gets SIGTERM; `python -m app` reads the SSP_* settings
+CMD ["python", "-m", "app"]

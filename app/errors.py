@@ -244,10 +244,13 @@ def _number_text(metadata: Iterable[Any], unit: str) -> str | None:
 
 def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
     """What a field of type ``tp`` accepts, in words (for ``accepted``)."""
-    if field is not None:
-        text = _number_text(field.metadata, unit_of(name))
-        if text:
-            return text
+    metadata: list[Any] = list(field.metadata) if field is not None else []
+    if typing.get_origin(tp) is typing.Annotated:  # e.g. the items of a list of bounded floats
+        for meta in typing.get_args(tp)[1:]:
+            metadata += getattr(meta, "metadata", [meta])
+    text = _number_text(metadata, unit_of(name))
+    if text:
+        return text
     tp = _strip(tp)
     if typing.get_origin(tp) is typing.Literal:
         return " | ".join(orjson.dumps(v).decode() for v in typing.get_args(tp))
@@ -309,7 +312,8 @@ def _locate(root: Any, loc: Sequence[str | int]) -> _Located:
         at.tokens.append(part)
         if isinstance(part, int):
             args = typing.get_args(tp)
-            at.tp, at.field, at.name, at.parent = (args[0] if args else Any), None, "", None
+            # an item keeps its list's name, for the unit of its accepted range
+            at.tp, at.field, at.parent = (args[0] if args else Any), None, None
         elif _is_model(tp) and part in tp.model_fields:
             f = tp.model_fields[part]
             at.tp, at.field, at.name, at.parent = f.annotation, f, part, tp

@@ -58,6 +58,9 @@ def _lifespan(warmup: Callable[[], object]) -> Callable[[FastAPI], AsyncContextM
             yield
         finally:
             readiness.ready.clear()
+            # let a warm-up in progress finish (it takes well under a second): a thread
+            # abandoned inside the solver aborts the interpreter at exit
+            await asyncio.wait([task], timeout=30)
             task.cancel()
             await anyio.to_thread.run_sync(app.state.analyzer.close)
 

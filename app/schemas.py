@@ -64,6 +64,14 @@ class ResponseModel(BaseModel):
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 Point2 = Annotated[list[float], Field(min_length=2, max_length=2)]
+L4L5Force = Annotated[
+    list[Annotated[float, Field(ge=-K.L4L5_FORCE_LIMIT_N, le=K.L4L5_FORCE_LIMIT_N)]],
+    Field(min_length=3, max_length=3),
+]
+L4L5Moment = Annotated[
+    list[Annotated[float, Field(ge=-K.L4L5_MOMENT_LIMIT_NM, le=K.L4L5_MOMENT_LIMIT_NM)]],
+    Field(min_length=3, max_length=3),
+]
 
 
 # --- the task (request of POST /v1/analyses) ------------------------------------------------
@@ -309,15 +317,17 @@ class Batch(RequestModel):
 class L4L5Load(RequestModel):
     """The L4/L5 load in the local frame of MODEL.md §7: (lateral right, anterior, axial up)."""
 
-    force_n: Vec3 = measured(
+    force_n: L4L5Force = measured(
         "N",
         "Resultant force at L4/L5 of everything above it (MODEL.md §1), local frame "
-        "[lateral, anterior, axial]; an upright trunk carrying 450 N is [0, 0, -450].",
+        "[lateral, anterior, axial]; an upright trunk carrying 450 N is [0, 0, -450]. "
+        f"Each component from {-K.L4L5_FORCE_LIMIT_N:g} to {K.L4L5_FORCE_LIMIT_N:g} N.",
     )
-    moment_nm: Vec3 = measured(
+    moment_nm: L4L5Moment = measured(
         "N·m",
         "Resultant moment at L4/L5 about the joint centre, local frame [lateral, anterior, "
-        "axial]; a forward-held load gives a negative lateral component (flexing).",
+        "axial]; a forward-held load gives a negative lateral component (flexing). "
+        f"Each component from {-K.L4L5_MOMENT_LIMIT_NM:g} to {K.L4L5_MOMENT_LIMIT_NM:g} N·m.",
     )
     trunk: TrunkSize
     intensity_cap_n_per_cm2: float = quantity(

@@ -33,6 +33,13 @@ class Settings(BaseSettings):
     )
     port: int = Field(default=8000, ge=1, le=65535, description="TCP port")
     workers: int = Field(default=1, ge=1, le=64, description="uvicorn worker processes")
+    keep_alive_s: int = Field(
+        default=5,
+        ge=1,
+        le=3600,
+        description="seconds an idle keep-alive connection is held; behind a load balancer, "
+        "above the balancer's idle timeout",
+    )
     log_level: Literal["critical", "error", "warning", "info", "debug", "trace"] = "info"
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list, description="origins allowed by CORS; empty = no CORS headers"

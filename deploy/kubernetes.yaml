@@ -52,7 +52,7 @@ spec:
               value: info
             # above the idle timeout of the load balancer in front (often 60 s), so that
             # it never reuses a connection the server has just closed
-            - name: SSP_KEEP_ALIVE
+            - name: SSP_KEEP_ALIVE_S
               value: "75"
           securityContext:
             allowPrivilegeEscalation: false

@@ -235,11 +235,12 @@ def test_l4l5_vectors_are_checked(client, problem):
     assert error["pointer"] == "/force_n/2"
 
 
-def test_l4l5_load_out_of_the_core_range_is_422(client, problem):
+def test_l4l5_load_out_of_range_is_422(client, problem):
     load = copy.deepcopy(examples.L4L5_EXAMPLES["api"]["value"])
     load["force_n"] = [2e6, 0, -450]
-    body = problem(client.post("/v1/lowback/l4l5", json=load), 422, "invalid-task")
-    assert only_error(body)["pointer"] == "/force_n/0"
+    error = only_error(problem(client.post("/v1/lowback/l4l5", json=load), 422))
+    assert error["pointer"] == "/force_n/0"
+    assert "20000" in error["accepted"]
 
 
 def test_l4l5_requires_the_trunk(client, problem):

@@ -1,8 +1,8 @@
 """The deployment files agree with each other and with the app.
 
-deploy/kubernetes.yaml, the Dockerfile, .dockerignore and docker/entrypoint.py are read
+deploy/kubernetes.yaml, the Dockerfile and .dockerignore are read
 as text (no Docker engine needed); the probes' paths are checked against the routes of
-``app.main.app``; the HEALTHCHECK command and the entrypoint are run for real. The image
+``app.main.app``; the HEALTHCHECK command and the launcher are run for real. The image
 itself is exercised by scripts/docker-smoke.sh (``SSP_DOCKER_SMOKE=1`` runs it here).
 """
 
@@ -23,7 +23,6 @@ import time
 import urllib.request
 from http.server import BaseHTTPRequestHandler, HTTPServer
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import pytest
@@ -33,7 +32,6 @@ ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = ROOT / "deploy" / "kubernetes.yaml"
 DOCKERFILE = ROOT / "Dockerfile"
 DOCKERIGNORE = ROOT / ".dockerignore"
-ENTRYPOINT = ROOT / "docker" / "entrypoint.py"
 SMOKE = ROOT / "scripts" / "docker-smoke.sh"
 
 
@@ -143,14 +141,6 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def load_entrypoint() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("ssp_docker_entrypoint", ENTRYPOINT)
-    assert spec and spec.loader
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def real_app() -> Any:
     """``app.main.app``; skipped only while app.main does not exist yet."""
     if importlib.util.find_spec("app.main") is None:
@@ -228,19 +218,13 @@ def test_image_runs_as_a_fixed_non_root_uid(final_stage, manifests):
         assert pod["runAsGroup"] == int(gid)
 
 
-def test_cmd_is_exec_form_and_runs_the_entrypoint(final_stage):
+def test_cmd_is_exec_form_and_runs_the_service(final_stage):
     cmds = [args for word, args in final_stage if word == "CMD"]
     assert cmds, "no CMD"
     argv = json.loads(cmds[-1])  # exec form is a JSON array; shell form would not parse
     assert isinstance(argv, list) and all(isinstance(a, str) for a in argv)
     assert argv[0] in ("python", "python3", "/opt/venv/bin/python")
-    # the script it runs is put into the image from docker/entrypoint.py
-    copied = {
-        strip_flags(a).split()[-1]: strip_flags(a).split()[0]
-        for w, a in final_stage
-        if w == "COPY" and "from" not in flags(a)
-    }
-    assert copied.get(argv[1]) == "docker/entrypoint.py", copied
+    assert argv[1:] == ["-m", "app"], argv
 
 
 def test_expose_and_environment(final_stage):
@@ -416,44 +400,48 @@ def test_hpa_scales_the_deployment_on_cpu(manifests):
     assert "replicas" not in manifests["Deployment"]["spec"]
 
 
-# ------------------------------------------------------------------ entrypoint
+# ------------------------------------------------------------------ launcher
 
 
-def test_entrypoint_reads_its_environment():
-    ep = load_entrypoint()
-    assert ep.APP == "app.main:app"
-    defaults = ep.settings({})
-    assert (defaults["host"], defaults["port"], defaults["workers"]) == ("0.0.0.0", 8000, 1)
-    assert defaults["log_level"] == "info"
-    got = ep.settings(
-        {"SSP_HOST": "127.0.0.1", "SSP_PORT": "9001", "SSP_WORKERS": "3", "SSP_LOG_LEVEL": "DEBUG"}
-    )
+def test_launcher_reads_its_environment(monkeypatch):
+    from app.__main__ import APP, uvicorn_options
+    from app.settings import Settings
+
+    assert APP == "app.main:app"
+    defaults = uvicorn_options(Settings())
+    assert (defaults["port"], defaults["workers"], defaults["timeout_keep_alive"]) == (8000, 1, 5)
+    for name, value in {"HOST": "0.0.0.0", "PORT": "9001", "WORKERS": "3",
+                        "LOG_LEVEL": "debug", "KEEP_ALIVE_S": "75"}.items():  # fmt: skip
+        monkeypatch.setenv(f"SSP_{name}", value)
+    got = uvicorn_options(Settings())
     assert (got["host"], got["port"], got["workers"], got["log_level"]) == (
-        "127.0.0.1",
+        "0.0.0.0",
         9001,
         3,
         "debug",
     )
-    for bad in (
-        {"SSP_WORKERS": "0"},
-        {"SSP_WORKERS": "two"},
-        {"SSP_PORT": "70000"},
-        {"SSP_LOG_LEVEL": "loud"},
-    ):
-        with pytest.raises(ep.ConfigError):
-            ep.settings(bad)
+    assert got["timeout_keep_alive"] == 75
 
 
-def test_entrypoint_rejects_bad_settings_with_exit_2():
-    env = {**os.environ, "SSP_WORKERS": "none"}
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("SSP_WORKERS", "0"),
+        ("SSP_WORKERS", "two"),
+        ("SSP_PORT", "70000"),
+        ("SSP_LOG_LEVEL", "loud"),
+    ],
+)
+def test_launcher_rejects_bad_settings_with_exit_2(name, value):
+    env = {**os.environ, name: value}
     done = subprocess.run(
-        [sys.executable, str(ENTRYPOINT)], env=env, capture_output=True, timeout=60
+        [sys.executable, "-m", "app"], env=env, cwd=ROOT, capture_output=True, timeout=60
     )
     assert done.returncode == 2
-    assert b"SSP_WORKERS" in done.stderr
+    assert name.encode() in done.stderr
 
 
-def test_entrypoint_serves_the_app_and_stops_on_sigterm():
+def test_launcher_serves_the_app_and_stops_on_sigterm():
     real_app()  # skips while the app is not there
     port = free_port()
     env = {
@@ -464,7 +452,7 @@ def test_entrypoint_serves_the_app_and_stops_on_sigterm():
         "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])),
     }
     proc = subprocess.Popen(
-        [sys.executable, str(ENTRYPOINT)],
+        [sys.executable, "-m", "app"],
         env=env,
         cwd=ROOT,
         stdout=subprocess.PIPE,
@@ -480,7 +468,7 @@ def test_entrypoint_serves_the_app_and_stops_on_sigterm():
                     break
             except OSError:
                 time.sleep(0.2)
-        assert status == 200, "the entrypoint never served /livez"
+        assert status == 200, "the launcher never served /livez"
         proc.send_signal(signal.SIGTERM)
         out, _ = proc.communicate(timeout=60)
         # uvicorn shuts down gracefully, then re-raises the signal it caught
@@ -509,3 +497,14 @@ def test_image_smoke():
     tail = done.stderr.decode()[-4000:]
     assert done.returncode == 0, tail
     assert "[smoke] PASS" in tail, shlex.quote(tail)
+
+
+def test_manifest_sets_only_real_settings(manifests):
+    """Every SSP_* variable the Deployment sets is a setting the service reads."""
+    from app.settings import Settings
+
+    known = {f"SSP_{name.upper()}" for name in Settings.model_fields}
+    containers = manifests["Deployment"]["spec"]["template"]["spec"]["containers"]
+    names = {e["name"] for c in containers for e in c.get("env", []) if e["name"].startswith("SSP_")}
+    assert names, "the manifest sets no SSP_* variable"
+    assert names <= known, names - known

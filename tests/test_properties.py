@@ -6,6 +6,7 @@ one); ``batch`` analyses the tasks together with others in one array pipeline.
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -64,7 +65,7 @@ def test_equilibrium_residuals_vanish(path: str, task: dict[str, Any]) -> None:
         return
     bw, h = weight_and_height(r)
     assert r["equilibrium"]["max_force_residual_n"] < 1e-9 * bw
-    assert r["equilibrium"]["max_moment_residual_nm"] < 1e-9 * bw * h
+    assert r["equilibrium"]["max_moment_residual_nm"] < 1e-9 * bw * h, json.dumps(task)
     for value in flatten(r).values():
         if isinstance(value, float):
             assert math.isfinite(value)
@@ -213,6 +214,25 @@ def test_symmetric_task_gives_symmetric_muscles(path: str, task: dict[str, Any])
 
 
 # --- monotonicity ----------------------------------------------------------------------------
+def _with_downward(load: dict[str, float] | None, added_n: float) -> dict[str, float]:
+    """``load`` plus ``added_n`` straight down, as one hand load (the vector sum)."""
+    v = [0.0, 0.0, -added_n]
+    if load is not None:
+        e, a = math.radians(load["vertical_deg"]), math.radians(load["horizontal_deg"])
+        m = load["magnitude_n"]
+        v = [
+            m * math.cos(e) * math.cos(a),
+            m * math.cos(e) * math.sin(a),
+            m * math.sin(e) - added_n,
+        ]
+    mag = math.sqrt(sum(c * c for c in v))
+    return {
+        "magnitude_n": mag,
+        "vertical_deg": math.degrees(math.asin(max(-1.0, min(1.0, v[2] / mag)))),
+        "horizontal_deg": math.degrees(math.atan2(v[1], v[0])),
+    }
+
+
 @PROPS
 @given(
     base=S.tasks,
@@ -225,14 +245,7 @@ def test_l5s1_compression_grows_with_a_downward_load_in_front(
 ) -> None:
     base["posture"]["trunk"]["flexion_deg"] = flexion
     heavier = {**base, "hand_loads": dict(base.get("hand_loads", {}))}
-    old = heavier["hand_loads"].get(hand)
-    if old is None or old["magnitude_n"] == 0:
-        new = S.load(added)
-    else:
-        # add a downward load: the new hand load is the vector sum
-        new = None
-    assume(new is not None)
-    heavier["hand_loads"][hand] = new
+    heavier["hand_loads"][hand] = _with_downward(heavier["hand_loads"].get(hand), added)
     before, after = run(path, [base, heavier])
     assume(not isinstance(before, InvalidInput) and not isinstance(after, InvalidInput))
     assume(
@@ -289,7 +302,7 @@ def test_min_intensity_compression_is_at_least_min_compression(
         assert l4["min_compression"]["intensity_n_per_cm2"] <= cap * (1 + 1e-9)
 
 
-# --- neutral standing -----------------------------------------------------------------------------------
+# --- neutral standing ------------------------------------------------------------
 @pytest.mark.parametrize("sex", ["male", "female"])
 @pytest.mark.parametrize("percentile", [1, 5, 25, 50, 75, 95, 99])
 def test_neutral_standing_without_load(path: str, sex: str, percentile: float) -> None:
@@ -301,7 +314,7 @@ def test_neutral_standing_without_load(path: str, sex: str, percentile: float) -
     assert l5["compression_n"] == pytest.approx(above * math.cos(math.radians(40)), rel=1e-12)
 
 
-# --- batch and single agree ------------------------------------------------------------------------------
+# --- batch and single agree --------------------------------------------------
 @settings(max_examples=25, deadline=None)
 @given(batch=st.lists(S.tasks, min_size=1, max_size=6))
 def test_batch_and_single_agree(batch: list[dict[str, Any]]) -> None:

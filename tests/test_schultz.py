@@ -89,11 +89,12 @@ def test_a_failing_solver_gives_a_status_not_an_exception(monkeypatch: pytest.Mo
         return s
 
     monkeypatch.setattr(programs, "_settings", starved)
-    monkeypatch.setattr(schultz._local, "programs", None, raising=False)
+    schultz.reset_programs()
     try:
         out = l4l5_distribution([0, 0, -450], [-49, 10, 5], 0.22, 0.32)
     finally:
-        schultz._local.programs = None  # rebuild with the real settings next time
+        monkeypatch.undo()
+        schultz.reset_programs()  # rebuild with the real settings next time
     for sol in out.values():
         assert sol["status"] == "solver_failed"
         assert sol["solver_status"] == "MaxIterations"

@@ -63,6 +63,11 @@ INTENSITY_CAP_RANGE_N_PER_CM2 = (10.0, 1000.0)  # MODEL.md §7
 DOUBLE_LP_SLACK = 1e-6  # MODEL.md §7: sigma <= sigma* + 1e-6 max(sigma*, 1)
 UNIQUENESS_SLACK = 1e-6  # MODEL.md §7: C <= C* + 1e-6 max(|C*|, BW)
 STANDALONE_BODY_WEIGHT_N = 1000.0  # MODEL.md §7: BW used by the stand-alone L4/L5 endpoint
+# Accepted components of a stand-alone L4/L5 load (POST /v1/lowback/l4l5). The link model
+# itself reaches at most ~2 x 4448 N of hand load plus body weight, at lever arms under
+# 1.5 m; these bounds admit every load it can produce and reject absurd ones.
+L4L5_FORCE_LIMIT_N = 20_000.0
+L4L5_MOMENT_LIMIT_NM = 20_000.0
 ZERO_FORCE_N = 1e-9  # MODEL.md §7: muscle forces within this of 0 are reported as 0
 CM2_PER_M2 = 1.0e4
 

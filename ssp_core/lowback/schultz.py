@@ -149,15 +149,27 @@ def _checked_layout(prog: CompiledProgram) -> CompiledProgram:
     return prog
 
 
-_local = threading.local()
+# One set of programs per process. A Clarabel solver keeps state between update() and
+# solve(), so callers take the lock for a whole distribution; the work is CPU-bound and
+# holds the GIL anyway, so threads lose nothing by queueing.
+_lock = threading.RLock()
+_shared: _Programs | None = None
 TIGHT = tight_settings()
 
 
 def _programs() -> _Programs:
-    progs = getattr(_local, "programs", None)
-    if progs is None:
-        progs = _local.programs = _Programs()
-    return progs
+    global _shared
+    with _lock:
+        if _shared is None:
+            _shared = _Programs()
+        return _shared
+
+
+def reset_programs() -> None:
+    """Drop the compiled programs (they are rebuilt, with the current settings, on use)."""
+    global _shared
+    with _lock:
+        _shared = None
 
 
 def _constraint_rows(rho: float) -> np.ndarray:
@@ -205,7 +217,7 @@ def _balanced(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float) -> np.n
 
 
 def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
-    """The least-norm solution of E x = r if the system is consistent (to 1e-9), else None.
+    """The least-norm solution of E x = r if the system is consistent, else None.
 
     E is at most 4 x 10. LAPACK is called directly: numpy's wrappers cost more than these
     solves. With more rows than columns (a degenerate vertex) the system may still be
@@ -218,7 +230,9 @@ def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
         x = E.T @ y
     else:
         _, _, x, info = dgesv(E.T @ E, E.T @ r)
-    tol = 1e-9 * max(np.abs(r).max(), 1.0)
+    # consistent means to rounding: a looser test would accept a moment imbalance that
+    # the equilibrium audit (1e-9 BW H) can see for light subjects under heavy loads
+    tol = 1e-12 * max(np.abs(r).max(), 1e-3)
     if info != 0 or np.abs(E @ x - r).max() > tol:
         x = np.linalg.lstsq(E, r, rcond=None)[0]
         if np.abs(E @ x - r).max() > tol:
@@ -338,7 +352,27 @@ def distribute(
     the local frame (lateral, anterior, axial). ``body_weight_n`` scales the uniqueness
     tolerance (C <= C* + 1e-6 max(|C*|, BW)).
     """
-    progs = _programs()
+    with _lock:
+        return _distribute(
+            _programs(),
+            load_force_n,
+            load_moment_nm,
+            depth_m,
+            width_m,
+            intensity_cap_n_per_cm2,
+            body_weight_n,
+        )
+
+
+def _distribute(
+    progs: _Programs,
+    load_force_n: np.ndarray,
+    load_moment_nm: np.ndarray,
+    depth_m: float,
+    width_m: float,
+    intensity_cap_n_per_cm2: float,
+    body_weight_n: float,
+) -> tuple[Distribution, Distribution]:
     R = -np.asarray(load_force_n, dtype=float)  # the support the lower body must give
     M = -np.asarray(load_moment_nm, dtype=float)
     rho = depth_m / width_m
