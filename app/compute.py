@@ -1,8 +1,11 @@
 """Calls into ``ssp_core``, off the event loop and within the request timeout.
 
 The core is CPU-bound; running it in a worker thread keeps the health endpoints
-answering while it works. A computation that outlives ``request_timeout_s`` answers
-a 503 problem; its thread is abandoned and finishes on its own.
+answering while it works. One computation at a time per process: more threads would
+only fight over the GIL (and the shared solvers) and starve the event loop, so that
+/livez would wait behind them. Requests queue for that slot; the wait counts toward
+``request_timeout_s``, past which the request gets a 503 problem (an abandoned thread
+finishes on its own).
 """
 
 from __future__ import annotations
@@ -25,11 +28,21 @@ def settings_of(request: Request) -> Settings:
     return settings
 
 
+def _limiter(request: Request) -> anyio.CapacityLimiter:
+    state = request.app.state
+    limiter: anyio.CapacityLimiter | None = getattr(state, "core_limiter", None)
+    if limiter is None:
+        limiter = state.core_limiter = anyio.CapacityLimiter(1)
+    return limiter
+
+
 async def run_core(request: Request, fn: Callable[..., T], *args: object) -> T:
     timeout = settings_of(request).request_timeout_s
     try:
         with anyio.fail_after(timeout):
-            return await anyio.to_thread.run_sync(fn, *args, abandon_on_cancel=True)
+            return await anyio.to_thread.run_sync(
+                fn, *args, abandon_on_cancel=True, limiter=_limiter(request)
+            )
     except TimeoutError:
         raise ProblemError(
             TIMEOUT,
