@@ -185,17 +185,19 @@ def _polish(
     min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma (``E_all`` stacks G and c). An
     interior-point answer sits at its active bounds only approximately, so the active
     set is read off its duals (a constraint is active where its dual exceeds its slack)
-    and, failing that, at a few thresholds on the values, tightest first; the first that
-    gives an acceptable exact solution wins.
+    and, failing that, at a few thresholds on the values, tightest first, each with the
+    compression row active and not; the first that gives an acceptable exact solution
+    wins.
     """
     u = np.clip(qp.x, 0.0, sigma)
-    x = _on_active_set(u, E_all, m, sigma, kappa, _by_duals(qp.z, qp.s))
-    if x is not None:
-        return x
-    for rel in (1e-10, 1e-7, 1e-5, 1e-3):
-        x = _on_active_set(u, E_all, m, sigma, kappa, _by_value(u, sigma, kappa, rel))
-        if x is not None:
-            return x
+    candidates = [_by_duals(qp.z, qp.s)]
+    candidates += [_by_value(u, sigma, kappa, rel) for rel in (1e-10, 1e-7, 1e-5, 1e-3)]
+    for lo, hi, c_active in candidates:
+        # the compression row can sit within the tolerance of its bound either way
+        for c in (c_active, not c_active):
+            x = _on_active_set(u, E_all, m, sigma, kappa, (lo, hi, c))
+            if x is not None:
+                return x
     return None
 
 
