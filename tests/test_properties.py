@@ -246,6 +246,7 @@ def test_l5s1_compression_grows_with_a_downward_load_in_front(
     base["posture"]["trunk"]["flexion_deg"] = flexion
     heavier = {**base, "hand_loads": dict(base.get("hand_loads", {}))}
     heavier["hand_loads"][hand] = _with_downward(heavier["hand_loads"].get(hand), added)
+    assume(heavier["hand_loads"][hand]["magnitude_n"] <= 4448)  # the accepted maximum
     before, after = run(path, [base, heavier])
     assume(not isinstance(before, InvalidInput) and not isinstance(after, InvalidInput))
     assume(
