@@ -11,7 +11,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from multiprocessing.pool import Pool
 from typing import Any
 
 from .analysis import analyze_many
@@ -45,13 +45,15 @@ class ParallelAnalyzer:
     def __init__(self, processes: int | None = None, min_parallel: int = 200) -> None:
         self.processes = max(1, processes or os.cpu_count() or 1)
         self.min_parallel = min_parallel
-        self._pool: ProcessPoolExecutor | None = None
+        self._pool: Pool | None = None
         if self.processes > 1:
             ctx = multiprocessing.get_context("forkserver")
             ctx.set_forkserver_preload(["ssp_core.analysis"])
-            self._pool = ProcessPoolExecutor(self.processes, mp_context=ctx, initializer=_warm)
-            # start every worker now rather than on the first large batch
-            list(self._pool.map(_noop, range(self.processes)))
+            # multiprocessing's Pool starts every worker now (concurrent.futures would
+            # start them on demand, during the first large batch)
+            self._pool = ctx.Pool(self.processes, initializer=_warm)
+            # wait until they answer: each has imported the core and compiled its programs
+            self._pool.map(_noop, range(self.processes), chunksize=1)
 
     def map(self, tasks: Sequence[Task], finish: Finish | None = None) -> list[Any]:
         if self._pool is None or len(tasks) < self.min_parallel:
@@ -62,13 +64,14 @@ class ParallelAnalyzer:
         size = -(-len(tasks) // n_chunks)
         chunks = [tasks[i : i + size] for i in range(0, len(tasks), size)]
         out: list[Any] = []
-        for part in self._pool.map(_run_chunk, chunks, [finish] * len(chunks)):
+        for part in self._pool.starmap(_run_chunk, [(c, finish) for c in chunks], chunksize=1):
             out.extend(part)
         return out
 
     def close(self) -> None:
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool.terminate()
+            self._pool.join()
             self._pool = None
 
     def __enter__(self) -> ParallelAnalyzer:

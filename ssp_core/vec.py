@@ -11,7 +11,7 @@ import numpy as np
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (n, 3) arrays."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
     out[..., 0] = a1 * b2 - a2 * b1
@@ -35,7 +35,8 @@ def vec3(x: np.ndarray | float, y: np.ndarray | float, z: np.ndarray | float) ->
 
     Cheaper than ``np.stack`` for the small arrays of a single task.
     """
-    shape = np.broadcast_shapes(np.shape(x), np.shape(y), np.shape(z))
+    # the first array gives the shape (np.broadcast_shapes costs more than the rest)
+    shape = next((v.shape for v in (x, y, z) if isinstance(v, np.ndarray)), ())
     out = np.empty((*shape, 3))
     out[..., 0] = x
     out[..., 1] = y

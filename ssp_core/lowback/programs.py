@@ -34,8 +34,6 @@ class Solution:
     status: str
     x: np.ndarray
     iterations: int
-    z: np.ndarray  # dual variables, one per row of A
-    s: np.ndarray  # slacks, one per row of A
 
     @property
     def ok(self) -> bool:
@@ -47,8 +45,6 @@ def _solution(sol: object) -> Solution:
         str(sol.status),  # type: ignore[attr-defined]
         np.array(sol.x),  # type: ignore[attr-defined]
         int(sol.iterations),  # type: ignore[attr-defined]
-        np.array(sol.z),  # type: ignore[attr-defined]
-        np.array(sol.s),  # type: ignore[attr-defined]
     )
 
 

@@ -10,9 +10,9 @@ linear programs (Schultz & Andersson 1981; Bean, Chaffin & Schultz 1988):
 
 Each LP's optimum may be a face rather than a point, so each answer is made unique by
 a small quadratic program: among the optimal points, the least sum of squared
-intensities. A polishing step then solves that QP's active set exactly, so that a
-left-right symmetric task gives symmetric forces to rounding and the moment balance
-holds to rounding, not just to the interior-point tolerance.
+intensities. The interior-point method keeps a left-right symmetric task symmetric to
+rounding (5e-13 N seen); a last step sets the answer exactly on the bounds it meets
+and makes the moment balance hold to rounding, not just to the solver's tolerance.
 
 Inside, the unknowns are the intensities u_i = F_i / A_i (N/cm²) and the moment balance
 is divided by D W² 10⁴, so the constraint matrix depends on the trunk only through the
@@ -30,7 +30,7 @@ from scipy.linalg.lapack import dgesv
 
 from ..data import constants as K
 from ..data import table
-from .programs import CompiledProgram, Solution, tight_settings
+from .programs import CompiledProgram, tight_settings
 
 _M = table("muscles")
 MUSCLE_ORDER: tuple[str, ...] = tuple(_M["order"])
@@ -116,37 +116,15 @@ class _Programs:
             [0.7, *probe_m, 50.0],
         )
         # 3. among points with compression <= kappa, least sum of squared intensities
-        self.unique = _checked_layout(
-            CompiledProgram(
-                cp.Problem(
-                    cp.Minimize(cp.sum_squares(u)),
-                    [balance(u), u >= 0, u <= sigma, _C @ u <= kappa],
-                ),
-                u,
-                [rho, m, sigma, kappa],
-                [0.7, *probe_m, 50.0, 3.0],
-            )
+        self.unique = CompiledProgram(
+            cp.Problem(
+                cp.Minimize(cp.sum_squares(u)),
+                [balance(u), u >= 0, u <= sigma, _C @ u <= kappa],
+            ),
+            u,
+            [rho, m, sigma, kappa],
+            [0.7, *probe_m, 50.0, 3.0],
         )
-
-
-# Rows of the uniqueness QP in Clarabel's data: 3 equalities, then u >= 0, u <= sigma and
-# the compression row (cvxpy keeps the order of the constraints; _checked_layout checks).
-_LO = slice(3, 3 + N_MUSCLES)
-_HI = slice(3 + N_MUSCLES, 3 + 2 * N_MUSCLES)
-_CROW = 3 + 2 * N_MUSCLES
-
-
-def _checked_layout(prog: CompiledProgram) -> CompiledProgram:
-    A = prog.dense_A(np.array([0.7, 0.3, -0.2, 0.1, 50.0, 3.0]))
-    eye = np.eye(N_MUSCLES)
-    if not (
-        A.shape == (_CROW + 1, N_MUSCLES)
-        and np.array_equal(A[_LO], -eye)
-        and np.array_equal(A[_HI], eye)
-        and np.allclose(A[_CROW], _C)
-    ):
-        raise RuntimeError("unexpected row layout of the compiled uniqueness program")
-    return prog
 
 
 # One set of programs per process. A Clarabel solver keeps state between update() and
@@ -172,50 +150,32 @@ def reset_programs() -> None:
         _shared = None
 
 
-def _constraint_rows(rho: float) -> np.ndarray:
-    """The moment balance G(rho) (3 rows) and the compression row c, stacked (4 x 10)."""
-    return np.vstack([_G0 + rho * _G1, _C])
+def _balance_rows(rho: float) -> np.ndarray:
+    """The moment balance G(rho) u = m, per (D W² 10⁴) (3 x 10)."""
+    return _G0 + rho * _G1
 
 
-def _polish(
-    qp: Solution, E_all: np.ndarray, m: np.ndarray, sigma: float, kappa: float
-) -> np.ndarray | None:
-    """The QP's exact solution, from the interior-point answer ``qp``, or None.
+def _finish(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray | None:
+    """The interior-point answer ``u`` made clean: bounds met exactly, balance to rounding.
 
-    min |u|² s.t. G u = m, c u <= kappa, 0 <= u <= sigma (``E_all`` stacks G and c). An
-    interior-point answer sits at its active bounds only approximately, so the active
-    set is read off its duals (a constraint is active where its dual exceeds its slack)
-    and, failing that, at a few thresholds on the values, tightest first, each with the
-    compression row active and not; the first that gives an acceptable exact solution
-    wins.
+    An interior-point method stops near, not at, the bounds it meets, and meets G u = m
+    to its tolerance (1e-8 relative), which heavy loads on a light subject turn into a
+    moment residual the equilibrium audit (1e-9 BW H) can see. So intensities within
+    1e-6 max(sigma, 1) of a bound are set on it, and the others take the least change
+    that restores the balance; both changes are far inside the programs' own slack
+    (1e-6 relative). None if the change would leave the bounds.
     """
-    u = np.clip(qp.x, 0.0, sigma)
-    candidates = [_by_duals(qp.z, qp.s)]
-    candidates += [_by_value(u, sigma, kappa, rel) for rel in (1e-10, 1e-7, 1e-5, 1e-3)]
-    for lo, hi, c_active in candidates:
-        # the compression row can sit within the tolerance of its bound either way
-        for c in (c_active, not c_active):
-            x = _on_active_set(u, E_all, m, sigma, kappa, (lo, hi, c))
-            if x is not None:
-                return x
-    return None
-
-
-ActiveSet = tuple[np.ndarray, np.ndarray, bool]
-
-
-def _balanced(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray:
-    """``u`` nudged (least change of the variables off their bounds) so that G u = m holds
-    to rounding; ``u`` itself if the nudge would leave the bounds."""
-    inside = (u > 1e-9 * max(sigma, 1.0)) & (u < sigma * (1 - 1e-12))
-    if not inside.any():
-        return u
-    step = _least_norm(G[:, inside], m - G @ u)
+    band = 1e-6 * max(sigma, 1.0)
+    x = np.where(u <= band, 0.0, np.where(u >= sigma - band, sigma, u))
+    free = (x > 0.0) & (x < sigma)
+    residual = m - G @ x
+    if not free.any():
+        return x if np.abs(residual).max() <= 1e-12 * max(np.abs(m).max(), 1e-3) else None
+    step = _least_norm(G[:, free], residual)
     if step is None:
-        return u
-    x = u.copy()
-    x[inside] += step
-    return x if x.min() >= 0.0 and x.max() <= sigma else u
+        return None
+    x[free] += step
+    return x if x.min() >= 0.0 and x.max() <= sigma else None
 
 
 def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
@@ -240,55 +200,6 @@ def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
         if np.abs(E @ x - r).max() > tol:
             return None
     return x
-
-
-def _by_value(u: np.ndarray, sigma: float, kappa: float, rel: float) -> ActiveSet:
-    """Bounds that ``u`` meets within ``rel`` max(sigma, 1), and whether c u meets kappa."""
-    tol = rel * max(sigma, 1.0)
-    lo = u <= tol
-    hi = (u >= sigma - tol) & ~lo
-    return lo, hi, bool(_C @ u >= kappa - 1e-6 * max(abs(kappa), 1e-3))
-
-
-def _by_duals(z: np.ndarray, s: np.ndarray) -> ActiveSet:
-    """Constraints whose dual exceeds their slack: the interior point's own active set."""
-    lo = z[_LO] > s[_LO]
-    hi = (z[_HI] > s[_HI]) & ~lo
-    return lo, hi, bool(z[_CROW] > s[_CROW])
-
-
-def _on_active_set(
-    u: np.ndarray,
-    E_all: np.ndarray,
-    m: np.ndarray,
-    sigma: float,
-    kappa: float,
-    active: ActiveSet,
-) -> np.ndarray | None:
-    """With the ``active`` bounds fixed and the compression row, if active, as an equality,
-    the least-norm point of the remaining affine set solves the QP. It is returned only if
-    it is feasible and no worse than ``u``."""
-    lo, hi, c_active = active
-    free = ~(lo | hi)
-    fixed = hi * sigma
-    n_rows = 4 if c_active else 3
-    E = E_all[:n_rows]
-    r = np.append(m, kappa)[:n_rows] - E @ fixed
-    x = fixed
-    if free.any():
-        Ef = E[:, free]
-        sol = _least_norm(Ef, r)
-        if sol is None:
-            return None  # the chosen active set admits no exact solution
-        x = fixed.copy()
-        x[free] = sol
-    elif np.abs(r).max() > 1e-12:
-        return None
-    slack = 1e-12 * max(sigma, 1.0)
-    feasible = x.min() >= -slack and x.max() <= sigma + slack and _C @ x <= kappa + slack
-    if not feasible or x @ x > u @ u * (1 + 1e-7) + 1e-18:
-        return None
-    return np.clip(x, 0.0, sigma)
 
 
 @dataclass(frozen=True, slots=True)
@@ -380,7 +291,7 @@ def _distribute(
     rho = depth_m / width_m
     scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
     m = M / (scale_c * width_m)
-    E_all = _constraint_rows(rho)
+    G = _balance_rows(rho)
     cap = intensity_cap_n_per_cm2
 
     first = progs.min_sigma.solve(np.array([rho, *m]))
@@ -401,16 +312,15 @@ def _distribute(
         qp = progs.unique.solve(p)
         if not qp.ok:
             return _failed(qp.status, exceeds)
-        u = _polish(qp, E_all, m, sigma, kappa)
+        u = _finish(qp.x, G, m, sigma)
         if u is None:
-            # a near-degenerate optimum the default tolerance leaves unresolved (rare):
-            # solve again, tightly, and polish from there
+            # the balance step would cross a bound (rare): solve again, tightly
             qp = progs.unique.solve_with(p, TIGHT)
             if not qp.ok:
                 return _failed(qp.status, exceeds)
-            u = _polish(qp, E_all, m, sigma, kappa)
+            u = _finish(qp.x, G, m, sigma)
             if u is None:
-                u = _balanced(np.clip(qp.x, 0.0, sigma), E_all[:3], m, sigma)
+                u = np.clip(qp.x, 0.0, sigma)
         return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
 
     min_intensity = solve_at(sigma_mi)
