@@ -265,65 +265,49 @@ def distribute(
     the local frame (lateral, anterior, axial). ``body_weight_n`` scales the uniqueness
     tolerance (C <= C* + 1e-6 max(|C*|, BW)).
     """
+    # the solvers keep state between update() and solve(): one distribution at a time
     with _lock:
-        return _distribute(
-            _programs(),
-            load_force_n,
-            load_moment_nm,
-            depth_m,
-            width_m,
-            intensity_cap_n_per_cm2,
-            body_weight_n,
-        )
+        progs = _programs()
+        R = -np.asarray(load_force_n, dtype=float)  # the support the lower body must give
+        M = -np.asarray(load_moment_nm, dtype=float)
+        rho = depth_m / width_m
+        scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
+        m = M / (scale_c * width_m)
+        G = _balance_rows(rho)
+        cap = intensity_cap_n_per_cm2
 
+        first = progs.min_sigma.solve(np.array([rho, *m]))
+        if not first.ok:
+            return _failed(first.status, False), _failed(first.status, False)
+        sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
+        exceeds = sigma_star > cap
+        sigma_mi = sigma_star + K.DOUBLE_LP_SLACK * max(sigma_star, 1.0)
+        sigma_mc = sigma_mi if exceeds else cap
 
-def _distribute(
-    progs: _Programs,
-    load_force_n: np.ndarray,
-    load_moment_nm: np.ndarray,
-    depth_m: float,
-    width_m: float,
-    intensity_cap_n_per_cm2: float,
-    body_weight_n: float,
-) -> tuple[Distribution, Distribution]:
-    R = -np.asarray(load_force_n, dtype=float)  # the support the lower body must give
-    M = -np.asarray(load_moment_nm, dtype=float)
-    rho = depth_m / width_m
-    scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
-    m = M / (scale_c * width_m)
-    G = _balance_rows(rho)
-    cap = intensity_cap_n_per_cm2
-
-    first = progs.min_sigma.solve(np.array([rho, *m]))
-    if not first.ok:
-        return _failed(first.status, False), _failed(first.status, False)
-    sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
-    exceeds = sigma_star > cap
-    sigma_mi = sigma_star + K.DOUBLE_LP_SLACK * max(sigma_star, 1.0)
-    sigma_mc = sigma_mi if exceeds else cap
-
-    def solve_at(sigma: float) -> Distribution:
-        lp = progs.min_c.solve(np.array([rho, *m, sigma]))
-        if not lp.ok:
-            return _failed(lp.status, exceeds)
-        c_star = R[2] + scale_c * float(_C @ lp.x)
-        kappa = float(_C @ lp.x) + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
-        p = np.array([rho, *m, sigma, kappa])
-        qp = progs.unique.solve(p)
-        if not qp.ok:
-            return _failed(qp.status, exceeds)
-        u = _finish(qp.x, G, m, sigma)
-        if u is None:
-            # the balance step would cross a bound (rare): solve again, tightly
-            qp = progs.unique.solve_with(p, TIGHT)
+        def solve_at(sigma: float) -> Distribution:
+            lp = progs.min_c.solve(np.array([rho, *m, sigma]))
+            if not lp.ok:
+                return _failed(lp.status, exceeds)
+            c_star = R[2] + scale_c * float(_C @ lp.x)
+            kappa = (
+                float(_C @ lp.x) + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
+            )
+            p = np.array([rho, *m, sigma, kappa])
+            qp = progs.unique.solve(p)
             if not qp.ok:
                 return _failed(qp.status, exceeds)
             u = _finish(qp.x, G, m, sigma)
             if u is None:
-                u = np.clip(qp.x, 0.0, sigma)
-        return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
+                # the balance step would cross a bound (rare): solve again, tightly
+                qp = progs.unique.solve_with(p, TIGHT)
+                if not qp.ok:
+                    return _failed(qp.status, exceeds)
+                u = _finish(qp.x, G, m, sigma)
+                if u is None:
+                    u = np.clip(qp.x, 0.0, sigma)
+            return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
 
-    min_intensity = solve_at(sigma_mi)
-    # Past the muscles' capacity the minimum-compression program uses sigma* too: it is
-    # the same program, so its answer is the same.
-    return min_intensity, (min_intensity if exceeds else solve_at(sigma_mc))
+        min_intensity = solve_at(sigma_mi)
+        # Past the muscles' capacity the minimum-compression program uses sigma* too: it is
+        # the same program, so its answer is the same.
+        return min_intensity, (min_intensity if exceeds else solve_at(sigma_mc))
