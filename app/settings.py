@@ -53,11 +53,11 @@ class Settings(BaseSettings):
         default=10_000, ge=1, description="most tasks in one batch request"
     )
     batch_processes: int = Field(
-        default=1,
+        default=0,
         ge=0,
         le=64,
-        description="processes that share a large batch (0 = one per CPU, 1 = in the serving "
-        "process); with several uvicorn workers, each has its own",
+        description="processes that share one large batch (0 = one per CPU this process may "
+        "use, 1 = in the serving process); with several uvicorn workers, each has its own",
     )
     api_keys: Annotated[list[SecretStr], NoDecode] = Field(
         default_factory=list, description="accepted X-API-Key values; empty = no key required"

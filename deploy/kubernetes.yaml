@@ -48,6 +48,9 @@ spec:
           env:
             - name: SSP_WORKERS
               value: "1"
+            # one CPU per pod: batches stay in the serving process; scale out with pods
+            - name: SSP_BATCH_PROCESSES
+              value: "1"
             - name: SSP_LOG_LEVEL
               value: info
             # above the idle timeout of the load balancer in front (often 60 s), so that

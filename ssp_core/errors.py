@@ -7,9 +7,6 @@ accepted, so that a caller can fix the input without reading code.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
-
 
 class SspError(Exception):
     """Base class of every error the core raises on purpose."""
@@ -37,10 +34,24 @@ class InvalidInput(SspError, ValueError):
         return InvalidInput(prefix + self.pointer, self.message, self.accepted)
 
 
-@contextmanager
-def located(prefix: str) -> Iterator[None]:
-    """Re-raise any :class:`InvalidInput` raised inside with ``prefix`` prepended."""
-    try:
-        yield
-    except InvalidInput as exc:
-        raise exc.under(prefix) from None
+class located:
+    """Re-raise any :class:`InvalidInput` raised inside with ``prefix`` prepended.
+
+    A class rather than ``contextlib.contextmanager``: it is entered a dozen times per
+    task, and a generator-based manager costs several times more.
+    """
+
+    __slots__ = ("prefix",)
+
+    def __init__(self, prefix: str) -> None:
+        self.prefix = prefix
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(
+        self, kind: type[BaseException] | None, exc: BaseException | None, tb: object
+    ) -> bool:
+        if isinstance(exc, InvalidInput):
+            raise exc.under(self.prefix) from None
+        return False

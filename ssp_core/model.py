@@ -26,15 +26,15 @@ def _fmt(x: float) -> str:
 
 def check_range(value: Any, lo: float, hi: float, name: str, unit: str = "") -> float:
     """``value`` as a float if it is a finite real in [lo, hi]; otherwise InvalidInput."""
+    if isinstance(value, float | int) and not isinstance(value, bool) and lo <= value <= hi:
+        return float(value)  # the common case, first and cheap (NaN fails the comparison)
     accepted = f"a number from {_fmt(lo)} to {_fmt(hi)}{(' ' + unit) if unit else ''}"
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InvalidInput(f"/{name}", "must be a number", accepted)
     v = float(value)
     if not math.isfinite(v):
         raise InvalidInput(f"/{name}", "must be a finite number", accepted)
-    if not lo <= v <= hi:
-        raise InvalidInput(f"/{name}", f"{v:g} is out of range", accepted)
-    return v
+    raise InvalidInput(f"/{name}", f"{v:g} is out of range", accepted)
 
 
 def _choice(value: Any, options: tuple[str, ...], name: str) -> str:

@@ -43,7 +43,7 @@ class ParallelAnalyzer:
     """
 
     def __init__(self, processes: int | None = None, min_parallel: int = 200) -> None:
-        self.processes = max(1, processes or os.cpu_count() or 1)
+        self.processes = max(1, processes or _usable_cpus())
         self.min_parallel = min_parallel
         self._pool: Pool | None = None
         if self.processes > 1:
@@ -79,6 +79,14 @@ class ParallelAnalyzer:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _usable_cpus() -> int:
+    """CPUs this process may run on (its affinity, not the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _noop(_: int) -> None:

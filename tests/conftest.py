@@ -16,6 +16,10 @@ from hypothesis import settings as hypothesis_settings
 from app.main import create_app
 from app.settings import Settings
 
+# Tests share large batches over processes only where they say so: a pool per test app
+# would cost seconds each (the service's default is one process per CPU).
+os.environ.setdefault("SSP_BATCH_PROCESSES", "1")
+
 READY_TIMEOUT_S = 120  # a guard against a hung warm-up, not a measurement
 
 # In CI every property test draws the same examples (a red run can be rerun and seen

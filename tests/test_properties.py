@@ -279,6 +279,13 @@ def test_l4l5_compression_grows_with_symmetric_loads_in_front(
     assume(all(after["joints"][f"{s}_hand"]["position_m"][1] > l4y for s in ("right", "left")))
     # a flexing L4/L5 moment: the load tends to bend the trunk forward (local lateral axis)
     assume(before["low_back"]["l4l5"]["load_local"]["moment_nm"][0] < 0)
+    # and a trunk axis that rises from L4/L5: MODEL.md §12 leaves this out, but when the
+    # axis points below the horizontal (trunk flexed past horizontal with the pelvis
+    # rotated) a downward load pulls along it and relieves the disc by more than its
+    # small extra moment adds (found by this test: flexion 0, 2 x 1 N, -0.27 N).
+    j = after["joints"]
+    shoulder_z = 0.5 * (j["right_shoulder"]["position_m"][2] + j["left_shoulder"]["position_m"][2])
+    assume(shoulder_z >= j["l4l5"]["position_m"][2])
     for sol in ("min_intensity", "min_compression"):
         c0 = before["low_back"]["l4l5"][sol]["compression_n"]
         c1 = after["low_back"]["l4l5"][sol]["compression_n"]

@@ -33,9 +33,15 @@ from ..routing import JSONResponse, Route
 router = APIRouter(prefix="/v1", tags=["analyses"], route_class=Route)
 
 
-def core_task(task: schemas.Task) -> ssp_core.Task:
-    """The core's task from the validated body (the core checks it once more)."""
-    return ssp_core.Task.from_dict(task.model_dump(exclude_none=True))
+def core_task(task: schemas.Task | dict[str, Any]) -> ssp_core.Task:
+    """The core's task from the validated body (the core checks it once more).
+
+    A batch item that passed validation is passed as its JSON dict, which is already
+    what the core reads: no dump of the model is needed.
+    """
+    if isinstance(task, schemas.Task):
+        task = task.model_dump(exclude_none=True)
+    return ssp_core.Task.from_dict(task)
 
 
 def _metrics(request: Request) -> Metrics:
@@ -78,14 +84,14 @@ def _prepare(index: int, item: Any) -> ssp_core.Task | dict[str, Any]:
     """The core's task for one batch item, or that item's problem."""
     prefix = ("items", index)
     try:
-        task = schemas.Task.model_validate(item)
+        schemas.Task.model_validate(item)
     except ValidationError as exc:
         errors = pydantic_errors(exc.errors(include_url=False), schemas.Task, prefix)
         n = len(errors)
         detail = f"{n} field{'s' if n != 1 else ''} failed validation; see errors"
         return _item_problem(VALIDATION, detail, errors, index)
     try:
-        return core_task(task)
+        return core_task(item)
     except ssp_core.InvalidInput as exc:
         return _item_problem(
             INVALID_TASK, exc.message, [invalid_input_error(exc, f"/items/{index}")], index
