@@ -8,6 +8,7 @@ the order. Small batches run in the calling process, where a pool would only add
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
 from collections.abc import Callable, Sequence
@@ -22,7 +23,7 @@ Result = dict[str, Any] | InvalidInput
 Finish = Callable[[Result], Any]
 
 
-def _run_chunk(tasks: Sequence[Task], finish: Finish | None) -> list[Any]:
+def _run_chunk(_offset: int, tasks: Sequence[Task], finish: Finish | None) -> list[Any]:
     results = analyze_many(tasks)
     return results if finish is None else [finish(r) for r in results]
 
@@ -42,13 +43,19 @@ class ParallelAnalyzer:
     be picklable (a module-level function or a ``functools.partial`` of one).
     """
 
-    def __init__(self, processes: int | None = None, min_parallel: int = 200) -> None:
+    def __init__(
+        self,
+        processes: int | None = None,
+        min_parallel: int = 200,
+        preload: Sequence[str] = (),
+    ) -> None:
         self.processes = max(1, processes or _usable_cpus())
         self.min_parallel = min_parallel
         self._pool: Pool | None = None
         if self.processes > 1:
             ctx = multiprocessing.get_context("forkserver")
-            ctx.set_forkserver_preload(["ssp_core.analysis"])
+            # modules the workers need, imported once in the server they fork from
+            ctx.set_forkserver_preload(["ssp_core.analysis", *preload])
             # multiprocessing's Pool starts every worker now (concurrent.futures would
             # start them on demand, during the first large batch)
             self._pool = ctx.Pool(self.processes, initializer=_warm)
@@ -56,15 +63,27 @@ class ParallelAnalyzer:
             self._pool.map(_noop, range(self.processes), chunksize=1)
 
     def map(self, tasks: Sequence[Task], finish: Finish | None = None) -> list[Any]:
-        if self._pool is None or len(tasks) < self.min_parallel:
-            return _run_chunk(tasks, finish)
+        """``analyze_many(tasks)``, with ``finish`` applied to each result, in order."""
+        return self.map_chunks(functools.partial(_run_chunk, finish=finish), tasks)
+
+    def map_chunks(
+        self, fn: Callable[[int, Sequence[Any]], list[Any]], items: Sequence[Any]
+    ) -> list[Any]:
+        """``fn(offset, chunk)`` over consecutive chunks of ``items``, results concatenated.
+
+        For work whose per-item preparation should run in the workers too (a batch
+        of raw requests: validated, analysed and encoded where it lands). ``fn`` must
+        be picklable; ``offset`` is the index of the chunk's first item.
+        """
+        if self._pool is None or len(items) < self.min_parallel:
+            return fn(0, items)
         # a few chunks per process evens out uneven chunks; each stays large enough for
         # the vectorised part to pay
-        n_chunks = min(self.processes * 4, max(1, len(tasks) // 64))
-        size = -(-len(tasks) // n_chunks)
-        chunks = [tasks[i : i + size] for i in range(0, len(tasks), size)]
+        n_chunks = min(self.processes * 4, max(1, len(items) // 64))
+        size = -(-len(items) // n_chunks)
+        jobs = [(i, items[i : i + size]) for i in range(0, len(items), size)]
         out: list[Any] = []
-        for part in self._pool.starmap(_run_chunk, [(c, finish) for c in chunks], chunksize=1):
+        for part in self._pool.starmap(fn, jobs, chunksize=1):
             out.extend(part)
         return out
 

@@ -98,43 +98,44 @@ def _prepare(index: int, item: Any) -> ssp_core.Task | dict[str, Any]:
         )
 
 
-def encode_result(fields: selection.Tree | None, result: Any) -> Any:
-    """One analysis as JSON bytes (pruned to ``fields``); an InvalidInput as it is.
+def batch_chunk(
+    fields: selection.Tree | None, offset: int, items: Sequence[Any]
+) -> list[tuple[bool, bytes]]:
+    """Each item of a batch chunk as (analysed?, its response part as JSON bytes), in order.
 
-    Applied where the analysis ran (a worker process for a large batch), so that only
-    bytes travel back.
+    Runs where the chunk lands (a pool process for a large batch): the items arrive as
+    parsed JSON, are validated, analysed together and encoded there, so only raw items
+    go out and bytes come back.
     """
-    if isinstance(result, ssp_core.InvalidInput):
-        return result
-    return orjson.dumps(result if fields is None else selection.prune(result, fields))
+    parts: list[tuple[bool, bytes]] = []
+    valid: list[ssp_core.Task] = []
+    slots: list[int] = []
+    for i, item in enumerate(items, start=offset):
+        prepared = _prepare(i, item)
+        if isinstance(prepared, ssp_core.Task):
+            slots.append(i)
+            valid.append(prepared)
+            parts.append((False, b""))
+        else:
+            parts.append((False, orjson.dumps({"index": i, "error": prepared})))
+    for i, result in zip(slots, ssp_core.analyze_many(valid), strict=True):
+        if isinstance(result, ssp_core.InvalidInput):
+            errors = [invalid_input_error(result, f"/items/{i}")]
+            error = _item_problem(INVALID_TASK, result.message, errors, i)
+            parts[i - offset] = (False, orjson.dumps({"index": i, "error": error}))
+        else:
+            body = orjson.dumps(result if fields is None else selection.prune(result, fields))
+            parts[i - offset] = (True, b'{"index":%d,"result":%b}' % (i, body))
+    return parts
 
 
 def run_batch(
     items: Sequence[Any], fields: selection.Tree | None, analyzer: ssp_core.ParallelAnalyzer
 ) -> tuple[bytes, int]:
     """The response body (every item's result or problem, in order) and the count of results."""
-    parts: list[bytes] = []
-    valid: list[ssp_core.Task] = []
-    slots: list[int] = []
-    for i, item in enumerate(items):
-        prepared = _prepare(i, item)
-        if isinstance(prepared, ssp_core.Task):
-            slots.append(i)
-            valid.append(prepared)
-            parts.append(b"")
-        else:
-            parts.append(orjson.dumps({"index": i, "error": prepared}))
-    ok = 0
-    encoded = analyzer.map(valid, functools.partial(encode_result, fields))
-    for i, result in zip(slots, encoded, strict=True):
-        if isinstance(result, ssp_core.InvalidInput):
-            errors = [invalid_input_error(result, f"/items/{i}")]
-            error = _item_problem(INVALID_TASK, result.message, errors, i)
-            parts[i] = orjson.dumps({"index": i, "error": error})
-        else:
-            ok += 1
-            parts[i] = b'{"index":%d,"result":%b}' % (i, result)
-    return b'{"items":[' + b",".join(parts) + b"]}", ok
+    parts = analyzer.map_chunks(functools.partial(batch_chunk, fields), items)
+    ok = sum(analysed for analysed, _ in parts)
+    return b'{"items":[' + b",".join(body for _, body in parts) + b"]}", ok
 
 
 FIELDS_TEXT = (
