@@ -12,8 +12,6 @@ import gc
 import statistics
 import time
 
-import numpy as np
-
 from ssp_core import ParallelAnalyzer, Task, analyze, analyze_many
 from ssp_core.lowback import schultz
 
@@ -55,13 +53,14 @@ def solver_floor_us(task: Task, repeats: int) -> tuple[float, int]:
     return _median_us(bare, repeats), len(replay)
 
 
-def batch_rate(tasks: list[Task], analyzer: ParallelAnalyzer | None = None) -> float:
+def batch_rate(tasks: list[dict], analyzer: ParallelAnalyzer | None = None) -> float:
+    """Tasks per second from their JSON form (as a batch request brings them) to results."""
     gc.collect()
     t0 = time.perf_counter()
     if analyzer is None:
-        analyze_many(tasks)
+        analyze_many([Task.from_dict(t) for t in tasks])
     else:
-        analyzer.map(tasks)
+        analyzer.map_dicts(tasks)
     return len(tasks) / (time.perf_counter() - t0)
 
 
@@ -84,10 +83,10 @@ def main() -> None:
     sizes = [100, 1000] if args.quick else [100, 1000, 10000]
     pool_n = 2000 if args.quick else 10000
     pool = random_valid_tasks(max(*sizes, pool_n))
-    built = [Task.from_dict(t) for t in pool]
-    rates = {n: batch_rate(built[:n]) for n in sizes}
+    rates = {n: batch_rate(pool[:n]) for n in sizes}
     with ParallelAnalyzer(2) as par:
-        both = batch_rate(built[:pool_n], par)
+        par.map_dicts(pool[:400])  # the first chunks of each worker warm its caches
+        both = batch_rate(pool[:pool_n], par)
 
     rows = [
         ("single analysis, median (µs)", f"{single:.0f}", "≤ 1500"),
@@ -102,7 +101,6 @@ def main() -> None:
         print(f"{name:<{w}}  {value:>8}  {target}")
     per_task_us = {n: 1e6 / rates[n] for n in sizes}
     print("per-task cost by batch size (µs):", {n: round(v) for n, v in per_task_us.items()})
-    _ = np  # numpy kept imported for the tasks' generator
 
 
 if __name__ == "__main__":

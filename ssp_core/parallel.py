@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 import multiprocessing
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from multiprocessing.pool import Pool
 from typing import Any
 
@@ -26,6 +26,19 @@ Finish = Callable[[Result], Any]
 def _run_chunk(_offset: int, tasks: Sequence[Task], finish: Finish | None) -> list[Any]:
     results = analyze_many(tasks)
     return results if finish is None else [finish(r) for r in results]
+
+
+def _run_dicts(_offset: int, tasks: Sequence[Mapping[str, Any]]) -> list[Result]:
+    built: list[Task] = []
+    out: list[Result | None] = []
+    for d in tasks:
+        try:
+            built.append(Task.from_dict(d))
+            out.append(None)
+        except InvalidInput as exc:
+            out.append(exc)
+    results = iter(analyze_many(built))
+    return [next(results) if r is None else r for r in out]
 
 
 def _warm() -> None:
@@ -65,6 +78,10 @@ class ParallelAnalyzer:
     def map(self, tasks: Sequence[Task], finish: Finish | None = None) -> list[Any]:
         """``analyze_many(tasks)``, with ``finish`` applied to each result, in order."""
         return self.map_chunks(functools.partial(_run_chunk, finish=finish), tasks)
+
+    def map_dicts(self, tasks: Sequence[Mapping[str, Any]]) -> list[Result]:
+        """Tasks in their JSON form (``Task.from_dict``), built and analysed in the workers."""
+        return self.map_chunks(_run_dicts, tasks)
 
     def map_chunks(
         self, fn: Callable[[int, Sequence[Any]], list[Any]], items: Sequence[Any]
