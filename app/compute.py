@@ -10,6 +10,7 @@ finishes on its own).
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 from typing import TypeVar
 
@@ -36,12 +37,23 @@ def _limiter(request: Request) -> anyio.CapacityLimiter:
     return limiter
 
 
+# The limiter's token goes back when a timed-out request is cancelled, while its
+# abandoned thread computes on; this lock, held by the computing thread itself, keeps the
+# next computation from running beside it.
+_computing = threading.Lock()
+
+
+def _alone(fn: Callable[..., T], *args: object) -> T:
+    with _computing:
+        return fn(*args)
+
+
 async def run_core(request: Request, fn: Callable[..., T], *args: object) -> T:
     timeout = settings_of(request).request_timeout_s
     try:
         with anyio.fail_after(timeout):
             return await anyio.to_thread.run_sync(
-                fn, *args, abandon_on_cancel=True, limiter=_limiter(request)
+                _alone, fn, *args, abandon_on_cancel=True, limiter=_limiter(request)
             )
     except TimeoutError:
         raise ProblemError(

@@ -51,6 +51,7 @@ INVALID_ENCODING = ProblemType("invalid-encoding", "The body is not valid UTF-8"
 UNAUTHORIZED = ProblemType("unauthorized", "A valid API key is required", 401)
 CONTENT_TOO_LARGE = ProblemType("content-too-large", "The body is too large", 413)
 BATCH_TOO_LARGE = ProblemType("batch-too-large", "The batch has too many items", 413)
+QUERY_TOO_LONG = ProblemType("query-too-long", "The query string is too long", 414)
 UNSUPPORTED_MEDIA_TYPE = ProblemType("unsupported-media-type", "The body must be JSON", 415)
 VALIDATION = ProblemType("validation-error", "The request failed validation", 422)
 INVALID_TASK = ProblemType("invalid-task", "The task cannot be analysed", 422)
@@ -64,6 +65,7 @@ PROBLEM_TYPES: tuple[ProblemType, ...] = (
     UNAUTHORIZED,
     CONTENT_TOO_LARGE,
     BATCH_TOO_LARGE,
+    QUERY_TOO_LONG,
     UNSUPPORTED_MEDIA_TYPE,
     VALIDATION,
     INVALID_TASK,
@@ -71,6 +73,13 @@ PROBLEM_TYPES: tuple[ProblemType, ...] = (
     TIMEOUT,
     NOT_READY,
 )
+
+
+# A problem lists at most this many fields. A body can hold any number of bad fields
+# (a million unknown keys fit in the size limit); translating and sending each would
+# cost far more than reading the body did, so the first ones are listed and the detail
+# says there are more.
+MAX_FIELD_ERRORS = 50
 
 
 def field_error(pointer: str | None, message: str, accepted: str, **extra: str) -> dict[str, Any]:
@@ -84,13 +93,17 @@ def problem(
     errors: Sequence[Mapping[str, Any]] = (),
     instance: str | None = None,
 ) -> dict[str, Any]:
-    """The problem document (a JSON-ready dict)."""
+    """The problem document (a JSON-ready dict), listing at most MAX_FIELD_ERRORS errors."""
+    listed = list(errors)
+    if len(listed) > MAX_FIELD_ERRORS:
+        detail = f"{detail} (the first {MAX_FIELD_ERRORS} of {len(listed)} errors are listed)"
+        listed = listed[:MAX_FIELD_ERRORS]
     body: dict[str, Any] = {
         "type": kind.uri,
         "title": kind.title,
         "status": kind.status,
         "detail": detail,
-        "errors": list(errors),
+        "errors": listed,
     }
     if instance is not None:
         body["instance"] = instance
@@ -337,10 +350,20 @@ MESSAGES = {  # pydantic error type -> our message (None: keep pydantic's)
 }
 
 
+def validation_detail(listed: int, more: bool = False) -> str:
+    """The ``detail`` of a validation problem listing ``listed`` errors (``more``: cut off)."""
+    if more:
+        return f"more than {listed} fields failed validation; the first {listed} are in errors"
+    return f"{listed} field{'s' if listed != 1 else ''} failed validation; see errors"
+
+
 def pydantic_errors(
-    errors: Iterable[Mapping[str, Any]], root: Any, prefix: Sequence[str | int] = ()
+    errors: Iterable[Mapping[str, Any]],
+    root: Any,
+    prefix: Sequence[str | int] = (),
+    limit: int = MAX_FIELD_ERRORS,
 ) -> list[dict[str, Any]]:
-    """Pydantic's errors (``loc`` relative to ``root``) as problem entries.
+    """Pydantic's errors (``loc`` relative to ``root``) as problem entries, at most ``limit``.
 
     ``prefix`` is the pointer of ``root`` in the body (``("items", 3)`` for a batch item).
     A ``ctx`` with ``field`` (set by our own model validators) names the field within
@@ -349,6 +372,8 @@ def pydantic_errors(
     out: list[dict[str, Any]] = []
     seen: set[tuple[str, str]] = set()
     for err in errors:
+        if len(out) >= limit:
+            break
         loc = list(err.get("loc", ()))
         at = _locate(root, loc)
         ctx = err.get("ctx") or {}
@@ -383,27 +408,60 @@ def _body_root(request: Request) -> Any:
     return body_field.field_info.annotation if body_field is not None else None
 
 
+async def screen_unknown_fields(request: Request) -> None:
+    """A router dependency: refuse a body with a great many unknown top-level fields at once.
+
+    Pydantic reports each unknown field of a model as its own error, and building those
+    (in pydantic and FastAPI, before any handler of ours runs) takes about 15 µs each on
+    the event loop: the batch endpoint's 16 MiB body holds a million unknown keys, which
+    would stall the worker for many seconds. Dependencies run after the body is parsed
+    and before it is validated, so this looks at the parsed body's top-level keys (a
+    dict lookup each) and answers the same 422 pydantic would, with the first ones listed.
+    Bodies with only a few unknown fields are left to validation, which names them along
+    with every other error.
+    """
+    model = _body_root(request)
+    if not _is_model(model) or not await request.body():
+        return
+    body = await request.json()  # parsed once already; the request keeps it
+    if not isinstance(body, dict) or len(body) <= len(model.model_fields) + MAX_FIELD_ERRORS:
+        return
+    known = {field.alias or name for name, field in model.model_fields.items()}
+    accepted = "one of " + ", ".join(model.model_fields)
+    errors = []
+    for key in body:
+        if key not in known:
+            errors.append(field_error(join_pointer(key), MESSAGES["extra_forbidden"], accepted))
+            if len(errors) == MAX_FIELD_ERRORS:
+                break
+    raise ProblemError(VALIDATION, validation_detail(len(errors), more=True), errors)
+
+
 def request_validation_errors(
     exc: RequestValidationError, request: Request
 ) -> list[dict[str, Any]]:
-    """FastAPI's errors: body errors by pointer, parameter errors by parameter name."""
-    body_errors, out = [], []
-    for err in exc.errors():
+    """FastAPI's errors: parameter errors by parameter name, then body errors by pointer
+    (at most :data:`MAX_FIELD_ERRORS` in all)."""
+    raw = exc.errors()
+    out: list[dict[str, Any]] = []
+    for err in raw:
         loc = tuple(err.get("loc", ()))
-        if loc[:1] == ("body",):
-            body_errors.append({**err, "loc": loc[1:]})
-        else:
-            name = str(loc[1]) if len(loc) > 1 else ""
+        if loc[:1] != ("body",) and len(out) < MAX_FIELD_ERRORS:
             out.append(
                 field_error(
                     None,
                     MESSAGES.get(err.get("type", "")) or str(err.get("msg", "is not valid")),
                     "see the parameter's description",
-                    parameter=name,
+                    parameter=str(loc[1]) if len(loc) > 1 else "",
                 )
             )
+    body_errors = (  # lazily: only as many as get listed are translated
+        {**err, "loc": tuple(err["loc"])[1:]}
+        for err in raw
+        if tuple(err.get("loc", ()))[:1] == ("body",)
+    )
     root = _body_root(request)
-    for entry in pydantic_errors(body_errors, root):
+    for entry in pydantic_errors(body_errors, root, limit=MAX_FIELD_ERRORS - len(out)):
         if entry["pointer"] == "" and entry["message"] == "is required":
             entry["message"] = "a request body is required"
             entry["accepted"] = "a JSON object"
@@ -442,8 +500,8 @@ async def _on_http(request: Request, exc: Exception) -> Response:
 async def _on_validation(request: Request, exc: Exception) -> Response:
     assert isinstance(exc, RequestValidationError)
     errors = request_validation_errors(exc, request)
-    n = len(errors)
-    detail = f"{n} field{'s' if n != 1 else ''} failed validation; see errors"
+    more = len(errors) >= MAX_FIELD_ERRORS and len(exc.errors()) > len(errors)
+    detail = validation_detail(len(errors), more)
     return _respond(problem(VALIDATION, detail, errors, request.url.path))
 
 

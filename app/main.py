@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import gc
 import logging
 from collections.abc import AsyncIterator, Callable
 from contextlib import AbstractAsyncContextManager as AsyncContextManager
@@ -10,16 +11,21 @@ from contextlib import asynccontextmanager
 
 import anyio.to_thread
 from fastapi import Depends, FastAPI
-from fastapi.middleware.cors import CORSMiddleware
 
 import ssp_core
 
 from . import docs, errors, openapi
 from .metrics import Metrics
-from .middleware import BodyLimitMiddleware, MetricsMiddleware
+from .middleware import (
+    SINGLE_TASK_PATHS,
+    TASK_MAX_BODY_BYTES,
+    BodyLimitMiddleware,
+    MetricsMiddleware,
+    ProblemCORSMiddleware,
+)
 from .routes import analyses, health, lowback, reference
 from .routing import JSONResponse
-from .security import HEADER, require_api_key
+from .security import HEADER, ApiKeyGuard, KeyRing, require_api_key
 from .settings import Settings
 
 log = logging.getLogger("app")
@@ -28,6 +34,23 @@ log = logging.getLogger("app")
 def warm_core() -> None:
     """One analysis through the core, so that the first client does not pay for it."""
     ssp_core.warm_up()
+
+
+def freeze_startup_objects() -> None:
+    """Keep what import and warm-up built out of every later garbage collection.
+
+    A full (generation 2) collection walks every container object in the process: with
+    the model's modules, the compiled solvers, the pydantic and OpenAPI models, about 90 ms
+    here, with the GIL held, so every thread stops; under load one came every few
+    seconds, and /livez waited 80–340 ms behind each. Those objects live as long as the
+    process: frozen (``gc.freeze``) they are not walked again, and a full collection of
+    what requests leave behind takes well under a millisecond.
+
+    No collection first: the warm-up leaves no cyclic garbage behind (a full collection
+    right after it finds none), and one would cost every start, and every test's app, as
+    long as the pause it is there to prevent.
+    """
+    gc.freeze()
 
 
 def _lifespan(warmup: Callable[[], object]) -> Callable[[FastAPI], AsyncContextManager[None]]:
@@ -39,7 +62,10 @@ def _lifespan(warmup: Callable[[], object]) -> Callable[[FastAPI], AsyncContextM
             warmup()
             processes = app.state.settings.batch_processes
             if processes != 1:  # worker processes for large batches, each warmed up
-                app.state.analyzer = ssp_core.ParallelAnalyzer(processes or None)
+                app.state.analyzer = ssp_core.ParallelAnalyzer(
+                    processes or None, preload=["app.routes.analyses"]
+                )
+            freeze_startup_objects()
 
         async def warm() -> None:
             try:
@@ -58,6 +84,7 @@ def _lifespan(warmup: Callable[[], object]) -> Callable[[FastAPI], AsyncContextM
             yield
         finally:
             readiness.ready.clear()
+            gc.unfreeze()  # what was frozen is collectable again (another app may follow)
             # let a warm-up in progress finish (it takes well under a second): a thread
             # abandoned inside the solver aborts the interpreter at exit
             await asyncio.wait([task], timeout=30)
@@ -84,13 +111,14 @@ def create_app(
         default_response_class=JSONResponse,
     )
     app.state.settings = settings
+    app.state.api_keys = KeyRing(settings.api_keys)
     app.state.metrics = metrics = Metrics()
     app.state.readiness = health.Readiness()
     # in-process until the lifespan starts worker processes (if batch_processes says so)
     app.state.analyzer = ssp_core.ParallelAnalyzer(1)
 
     errors.install(app)
-    guarded = [Depends(require_api_key)]
+    guarded = [Depends(require_api_key), Depends(errors.screen_unknown_fields)]
     app.include_router(analyses.router, dependencies=guarded)
     app.include_router(lowback.router, dependencies=guarded)
     app.include_router(reference.router, dependencies=guarded)
@@ -98,14 +126,24 @@ def create_app(
     docs.install(app)
     app.openapi = lambda: openapi.build(app)  # type: ignore[method-assign]
 
+    # Middleware, innermost first (each add wraps the ones before): the body limits, then
+    # the API key (refused before any body is read), then CORS (which answers preflights,
+    # and puts its headers on the 401 and 413 too, so that a browser client can read
+    # them), then the metrics, which see every response.
+    task_bytes = min(settings.max_body_bytes, TASK_MAX_BODY_BYTES)
+    app.add_middleware(
+        BodyLimitMiddleware,
+        max_bytes=settings.max_body_bytes,
+        per_path={path: task_bytes for path in SINGLE_TASK_PATHS},
+    )
+    app.add_middleware(ApiKeyGuard, keys=app.state.api_keys)
     if settings.cors_origins:
         app.add_middleware(
-            CORSMiddleware,
+            ProblemCORSMiddleware,
             allow_origins=settings.cors_origins,
             allow_methods=["GET", "POST"],
             allow_headers=["Content-Type", HEADER],
         )
-    app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     app.add_middleware(MetricsMiddleware, metrics=metrics, paths=lambda: app.openapi()["paths"])
     return app
 

@@ -3,12 +3,21 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 
 from starlette.datastructures import Headers
+from starlette.middleware.cors import CORSMiddleware
+from starlette.responses import Response
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from .errors import CONTENT_TOO_LARGE, ProblemError, ProblemResponse, field_error
+from .errors import (
+    CONTENT_TOO_LARGE,
+    QUERY_TOO_LONG,
+    ProblemError,
+    ProblemResponse,
+    field_error,
+    http_problem,
+)
 from .metrics import Metrics
 
 
@@ -18,28 +27,72 @@ class BodyTooLarge(ProblemError):
             CONTENT_TOO_LARGE,
             f"the body is {seen}; the limit is {limit} bytes",
             [field_error("", f"is {seen}", f"at most {limit} bytes")],
+            # the rest of the body is not read: the connection cannot carry another request
+            headers={"Connection": "close"},
         )
 
 
+class QueryTooLong(ProblemError):
+    def __init__(self, limit: int, seen: int) -> None:
+        super().__init__(
+            QUERY_TOO_LONG,
+            f"the query string is {seen} bytes; the limit is {limit} bytes",
+            [field_error(None, f"is {seen} bytes", f"at most {limit} bytes", parameter="")],
+        )
+
+
+# One task is a few hundred bytes (every field of it is bounded); its endpoints take at
+# most this much, so that a body stuffed with unknown fields or long numbers is refused
+# unread instead of costing the event loop seconds of validation errors. The batch
+# endpoint keeps the service's whole limit (max_body_bytes).
+TASK_MAX_BODY_BYTES = 64 * 1024
+SINGLE_TASK_PATHS = ("/v1/analyses", "/v1/lowback/l4l5")
+# The longest query any operation needs is `fields` naming every path of an analysis,
+# about 5 KiB URL-encoded; a longer one is refused before it is parsed (a long list of
+# bad paths would otherwise be answered by an as long list of errors).
+QUERY_MAX_BYTES = 16 * 1024
+
+
 class BodyLimitMiddleware:
-    """Refuse bodies over ``max_bytes`` without reading them whole.
+    """Refuse bodies over ``max_bytes`` (``per_path`` has smaller limits for some paths)
+    without reading them whole, and query strings over ``max_query_bytes`` (a 414).
 
     A declared ``Content-Length`` over the limit is refused before the app runs; a body
     that streams past the limit (chunked, or a Content-Length that lies) is cut off at
     the first chunk that crosses it.
     """
 
-    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+    def __init__(
+        self,
+        app: ASGIApp,
+        max_bytes: int,
+        per_path: Mapping[str, int] | None = None,
+        max_query_bytes: int = QUERY_MAX_BYTES,
+    ) -> None:
         self.app = app
         self.max_bytes = max_bytes
+        self.per_path = dict(per_path or {})
+        self.max_query_bytes = max_query_bytes
+
+    def limit(self, scope: Scope) -> int:
+        path: str = scope["path"]
+        root = scope.get("root_path", "")
+        if root and path.startswith(root):
+            path = path[len(root) :]
+        return self.per_path.get(path, self.max_bytes)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
+        query = len(scope.get("query_string", b""))
+        if query > self.max_query_bytes:
+            await self._refuse(QueryTooLong(self.max_query_bytes, query), scope, send)
+            return
+        limit = self.limit(scope)
         declared = Headers(scope=scope).get("content-length")
-        if declared is not None and declared.isdigit() and int(declared) > self.max_bytes:
-            await self._refuse(BodyTooLarge(self.max_bytes, f"{declared} bytes"), scope, send)
+        if declared is not None and declared.isdigit() and int(declared) > limit:
+            await self._refuse(BodyTooLarge(limit, f"{declared} bytes"), scope, send)
             return
 
         received = 0
@@ -50,8 +103,8 @@ class BodyLimitMiddleware:
             message = await receive()
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
-                if received > self.max_bytes:
-                    raise BodyTooLarge(self.max_bytes, f"over {self.max_bytes} bytes")
+                if received > limit:
+                    raise BodyTooLarge(limit, f"over {limit} bytes")
             return message
 
         async def watched_send(message: Message) -> None:
@@ -68,17 +121,43 @@ class BodyLimitMiddleware:
             await self._refuse(exc, scope, send)
 
     @staticmethod
-    async def _refuse(exc: BodyTooLarge, scope: Scope, send: Send) -> None:
+    async def _refuse(exc: ProblemError, scope: Scope, send: Send) -> None:
+        # the body is not read; the connection closes after the answer (it cannot carry
+        # another request behind an unread body)
         response = ProblemResponse(
             exc.body(scope.get("path")),
             status_code=exc.status_code,
-            headers={"Connection": "close"},
+            headers={**(exc.headers or {}), "Connection": "close"},
         )
         await response(scope, _no_body, send)
 
 
 async def _no_body() -> Message:
     return {"type": "http.disconnect"}
+
+
+class ProblemCORSMiddleware(CORSMiddleware):
+    """Starlette's CORS, with a refused preflight answered as a problem like every error.
+
+    (Starlette answers it in plain text; the browser enforces CORS either way, but a
+    client reading the answer gets the same kind of body as from any other error.)
+    """
+
+    def preflight_response(self, request_headers: Headers) -> Response:
+        response = super().preflight_response(request_headers)
+        if response.status_code < 400:
+            return response
+        detail = bytes(response.body).decode("utf-8", "replace")  # "Disallowed CORS origin, …"
+        headers = {
+            k: v
+            for k, v in response.headers.items()
+            if k.lower() not in ("content-length", "content-type")
+        }
+        return ProblemResponse(
+            http_problem(response.status_code, detail),
+            status_code=response.status_code,
+            headers=headers,
+        )
 
 
 class MetricsMiddleware:

@@ -18,6 +18,7 @@ from .errors import (
     INVALID_JSON,
     PROBLEM_MEDIA_TYPE,
     PROBLEM_TYPES,
+    QUERY_TOO_LONG,
     TIMEOUT,
     UNAUTHORIZED,
     UNSUPPORTED_MEDIA_TYPE,
@@ -26,6 +27,8 @@ from .errors import (
     problem,
 )
 from .schemas import Problem
+from .security import CHALLENGE, SCHEME
+from .selection import EXAMPLE, known_paths
 
 API_VERSION = "1.0.0"
 TITLE = "ssp: 3-D static strength prediction"
@@ -63,6 +66,7 @@ RESPONSE_TEXT = {
     400: "Malformed JSON or invalid UTF-8.",
     401: "A valid X-API-Key is required (when the service has keys configured).",
     413: "The body is over the size limit, or the batch over its item limit.",
+    414: "The query string is over its size limit.",
     415: "The body is not declared as JSON (Content-Type: application/json).",
     422: "The body failed validation: each bad field is named by JSON pointer.",
     503: "The computation took longer than the service's time limit.",
@@ -86,6 +90,11 @@ EXAMPLE_ERRORS = {  # status -> (problem type, detail, errors) of the documented
         "the body is 20000000 bytes; the limit is 16777216 bytes",
         [field_error("", "is 20000000 bytes", "at most 16777216 bytes")],
     ),
+    414: (
+        QUERY_TOO_LONG,
+        "the query string is 20000 bytes; the limit is 16384 bytes",
+        [field_error(None, "is 20000 bytes", "at most 16384 bytes", parameter="")],
+    ),
     415: (
         UNSUPPORTED_MEDIA_TYPE,
         "the body must be JSON; got Content-Type text/plain",
@@ -104,6 +113,22 @@ EXAMPLE_ERRORS = {  # status -> (problem type, detail, errors) of the documented
 }
 
 
+RESPONSE_HEADERS = {  # status -> the headers its problem always carries
+    401: {
+        "WWW-Authenticate": {
+            "description": f"The challenge: `{CHALLENGE}`.",
+            "schema": {"type": "string"},
+        }
+    },
+    503: {
+        "Retry-After": {
+            "description": "Seconds to wait before trying again.",
+            "schema": {"type": "string"},
+        }
+    },
+}
+
+
 def problem_responses(*codes: int, path: str = "/v1/analyses") -> dict[int | str, dict[str, Any]]:
     """The documented error responses of an operation, each with an example problem."""
     out: dict[int | str, dict[str, Any]] = {}
@@ -115,6 +140,8 @@ def problem_responses(*codes: int, path: str = "/v1/analyses") -> dict[int | str
             "description": RESPONSE_TEXT[code],
             "content": {"application/json": {"example": example}},
         }
+        if code in RESPONSE_HEADERS:
+            out[code]["headers"] = RESPONSE_HEADERS[code]
     return out
 
 
@@ -138,8 +165,98 @@ def build(app: FastAPI) -> dict[str, Any]:
                     content = response.get("content", {})
                     if code[:1] in ("4", "5") and "application/json" in content:
                         content[PROBLEM_MEDIA_TYPE] = content.pop("application/json")
+        refine(schema)
         app.openapi_schema = schema
     return app.openapi_schema
+
+
+# --- what the models cannot say through FastAPI -------------------------------------------
+#
+# Each refinement below makes the schema state a rule the service enforces, so that a
+# client (or a fuzzer) that follows the schema is not refused. Each checks that what it
+# refines is there, so that a renamed model or parameter fails here, loudly.
+
+SUBJECT_FORMS = [
+    {
+        "title": "By percentile",
+        "required": ["percentile"],
+        "properties": {
+            "percentile": {"type": "number"},
+            "stature_m": {"type": "null"},
+            "mass_kg": {"type": "null"},
+        },
+    },
+    {
+        "title": "By stature and mass",
+        "required": ["stature_m", "mass_kg"],
+        "properties": {
+            "percentile": {"type": "null"},
+            "stature_m": {"type": "number"},
+            "mass_kg": {"type": "number"},
+        },
+    },
+]
+
+
+def _security_is_optional(schema: dict[str, Any]) -> None:
+    """The API key: declared on every /v1 operation, and optional (``{}``), because it is
+    required only where the service has keys configured; Swagger's Authorize sends it."""
+    assert SCHEME in schema["components"]["securitySchemes"]
+    for path, path_item in schema["paths"].items():
+        for operation in path_item.values():
+            if path.startswith("/v1/"):
+                assert operation.get("security") == [{SCHEME: []}], path
+                operation["security"] = [{SCHEME: []}, {}]
+            else:
+                assert "security" not in operation, path
+
+
+def _subject_forms(schema: dict[str, Any]) -> None:
+    """A subject is a percentile or a stature with a mass, never both (a 422 otherwise)."""
+    subject = schema["components"]["schemas"]["Subject"]
+    assert {"percentile", "stature_m", "mass_kg"} <= subject["properties"].keys()
+    subject["oneOf"] = SUBJECT_FORMS
+
+
+def _fields_parameter(schema: dict[str, Any]) -> None:
+    """``fields``: comma-separated paths, each one of the analysis's (a 422 otherwise) —
+    in OpenAPI terms an array of those names in the form style, not exploded."""
+    operation = schema["paths"]["/v1/analyses:batch"]["post"]
+    (parameter,) = [p for p in operation["parameters"] if p["name"] == "fields"]
+    parameter["style"] = "form"
+    parameter["explode"] = False
+    parameter["schema"] = {
+        "type": "array",
+        "items": {"type": "string", "enum": sorted(known_paths())},
+        "minItems": 1,
+        "title": "Fields",
+        "description": parameter["description"],
+        "examples": [EXAMPLE.split(",")],
+    }
+
+
+def _query_limit(schema: dict[str, Any]) -> None:
+    """The one operation with a query parameter documents the query's size limit."""
+    responses = schema["paths"]["/v1/analyses:batch"]["post"]["responses"]
+    assert "414" not in responses
+    (documented,) = problem_responses(414, path="/v1/analyses:batch").values()
+    content = documented["content"]["application/json"]
+    responses["414"] = {
+        "description": documented["description"],
+        "content": {
+            PROBLEM_MEDIA_TYPE: {
+                "schema": {"$ref": "#/components/schemas/Problem"},
+                "example": content["example"],
+            }
+        },
+    }
+
+
+def refine(schema: dict[str, Any]) -> None:
+    _security_is_optional(schema)
+    _subject_forms(schema)
+    _fields_parameter(schema)
+    _query_limit(schema)
 
 
 def render(schema: dict[str, Any]) -> str:

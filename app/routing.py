@@ -72,6 +72,12 @@ def parse_json(body: bytes) -> Any:
             "the body is nested too deeply",
             [field_error("", "is nested too deeply", "a JSON object as the schema describes")],
         ) from None
+    except ValueError as exc:  # e.g. an integer of more digits than Python converts
+        raise ProblemError(
+            INVALID_JSON,
+            f"the body is not usable JSON: {exc}",
+            [field_error("", "holds a number too long to read", "numbers of ordinary size")],
+        ) from None
 
 
 def check_content_type(request: Request) -> None:

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import copy
 import json
+from pathlib import Path
 from typing import Any
 
 import schemathesis
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from schemathesis import checks
+from schemathesis.core.parameters import ParameterLocation
 
 from app import examples
 from app.main import create_app
@@ -109,14 +112,85 @@ def test_any_bytes_are_answered_without_a_500(client, problem, raw, path):
         assert 400 <= r.status_code < 500
 
 
-# Schemathesis: requests generated from the served schema, every operation, and the
-# service never answers them with a server error.
-st_schema = schemathesis.openapi.from_asgi("/openapi.json", create_app(Settings.model_construct()))
+# --- schemathesis: requests generated from the COMMITTED schema --------------------------------
+#
+# Every operation of openapi/openapi.json, in process (ASGI, the app's lifespan runs), with a
+# fixed seed: positive cases (valid by the schema) and negative ones (not), from the schema's
+# examples, its coverage scenarios (boundaries, missing and unexpected parts, other methods)
+# and fuzzing. Every response is checked by schemathesis' checks: no 5xx, a documented status,
+# a documented content type and headers, the response schema, valid data accepted, invalid
+# data rejected. Two checks are replaced below, each for one operation and one reason that
+# JSON Schema cannot express.
+
+SEED = 20_240_611
+EXAMPLES_PER_OPERATION = 300  # the fuzzing phase's budget; examples and coverage come on top
+
+SCHEMA_FILE = Path(__file__).resolve().parents[1] / "openapi" / "openapi.json"
+FUZZ_CONFIG = schemathesis.Config.from_dict(
+    {
+        "seed": SEED,
+        "generation": {
+            "mode": "all",
+            "max-examples": EXAMPLES_PER_OPERATION,
+            "database": "none",  # the same cases on every run: no replay of past failures
+        },
+        "phases": {"stateful": {"enabled": False}},  # no links between the operations
+    }
+)
+fuzz_schema = schemathesis.openapi.from_path(SCHEMA_FILE, config=FUZZ_CONFIG)
+fuzz_schema.app = create_app(Settings())
+
+# Rules of a valid task that involve two fields at once, which JSON Schema cannot state:
+# (pointer, problem type) of the 422 each gives. The schema documents both (the 422 of
+# POST /v1/analyses, the descriptions of hand_loads and CustomLimits).
+CROSS_FIELD_RULES = {
+    ("/hand_loads", "urn:ssp:problem:invalid-task"),  # loads that lift the subject off the ground
+    ("/options/limits/action_n", "urn:ssp:problem:validation-error"),  # action_n < maximum_n
+}
 
 
-@st_schema.parametrize()
-@settings(max_examples=20, deadline=None, suppress_health_check=list(HealthCheck))
-def test_schema_generated_requests_get_no_server_error(case):
-    response = case.call()
-    not_ready = case.path == "/readyz" and response.status_code == 503  # no lifespan here
-    assert response.status_code < 500 or not_ready, response.text[:300]
+def _problem_pointers(response: schemathesis.Response) -> set[tuple[str, str]]:
+    body = response.json()
+    return {(e["pointer"], body["type"]) for e in body["errors"]}
+
+
+def valid_tasks_are_analysed(ctx, response, case) -> bool | None:
+    """positive_data_acceptance for POST /v1/analyses: a task valid by the schema is analysed,
+    unless it breaks one of the CROSS_FIELD_RULES, and then the 422 names only that rule."""
+    if case.meta is None or not case.meta.generation.mode.is_positive:
+        return None
+    if 200 <= response.status_code < 300:
+        return True
+    assert response.status_code == 422, (response.status_code, response.text[:500])
+    named = _problem_pointers(response)
+    assert named and named <= CROSS_FIELD_RULES, named
+    return True
+
+
+def invalid_batches_are_refused_or_answered_item_by_item(ctx, response, case) -> bool | None:
+    """negative_data_rejection for POST /v1/analyses:batch. An invalid envelope or `fields`
+    is a 4xx for the whole call; an invalid task inside `items` is, by design (API.md), that
+    item's own problem in a 200, so there the response must carry an item error."""
+    if case.meta is None or not case.meta.generation.mode.is_negative:
+        return None
+    if 400 <= response.status_code < 500:
+        return True
+    assert response.status_code == 200, (response.status_code, response.text[:500])
+    if case.meta.is_negative_at(ParameterLocation.BODY):
+        items = response.json()["items"]
+        assert any("error" in item for item in items), (case.body, response.text[:500])
+    else:  # the query: the built-in check knows that unknown parameters are ignored
+        checks.negative_data_rejection(ctx, response, case)
+    return True
+
+
+@fuzz_schema.parametrize()
+def test_schema_generated_requests_conform(case):
+    excluded, extra = [], []
+    if case.operation.label == "POST /v1/analyses":
+        excluded, extra = [checks.positive_data_acceptance], [valid_tasks_are_analysed]
+    elif case.operation.label == "POST /v1/analyses:batch":
+        excluded = [checks.negative_data_rejection]
+        extra = [invalid_batches_are_refused_or_answered_item_by_item]
+    response = case.call_and_validate(excluded_checks=excluded, additional_checks=extra)
+    assert response.status_code < 500, response.text[:300]

@@ -505,7 +505,9 @@ def test_manifest_sets_only_real_settings(manifests):
 
     known = {f"SSP_{name.upper()}" for name in Settings.model_fields}
     containers = manifests["Deployment"]["spec"]["template"]["spec"]["containers"]
-    names = {e["name"] for c in containers for e in c.get("env", []) if e["name"].startswith("SSP_")}
+    names = {
+        e["name"] for c in containers for e in c.get("env", []) if e["name"].startswith("SSP_")
+    }
     assert names, "the manifest sets no SSP_* variable"
     assert names <= known, names - known
 
@@ -514,5 +516,7 @@ def test_readme_documents_every_setting():
     from app.settings import Settings
 
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    missing = [f"SSP_{n.upper()}" for n in Settings.model_fields if f"SSP_{n.upper()}" not in readme]
+    missing = [
+        f"SSP_{n.upper()}" for n in Settings.model_fields if f"SSP_{n.upper()}" not in readme
+    ]
     assert not missing, missing

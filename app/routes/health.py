@@ -8,6 +8,7 @@ from fastapi import APIRouter, Request, Response
 
 from .. import schemas
 from ..errors import NOT_READY, ProblemError
+from ..openapi import RESPONSE_HEADERS
 from ..routing import JSONResponse, Route
 
 router = APIRouter(tags=["operations"], route_class=Route)
@@ -33,7 +34,13 @@ async def livez() -> Response:
     "/readyz",
     response_model=schemas.Status,
     summary="Readiness",
-    responses={503: {"model": schemas.Problem, "description": "Still warming up (or failed to)."}},
+    responses={
+        503: {
+            "model": schemas.Problem,
+            "description": "Still warming up (or failed to).",
+            "headers": RESPONSE_HEADERS[503],
+        }
+    },
 )
 async def readyz(request: Request) -> Response:
     """200 once the core has been warmed up by one analysis at startup; 503 before."""
