@@ -5,22 +5,27 @@
 
 Starts ``python -m app`` (``SSP_WORKERS=2``) on a free loopback port as a subprocess,
 drives it for a warm-up phase and then ``--seconds`` more at ``--connections`` keep-alive
-connections, each cycling through a fixed mix of valid and invalid requests (see MIX),
-and stops it. Prints a table and exits 1 if a target is missed:
+connections, each cycling through a fixed mix of valid and invalid requests (``_mix``:
+4 in 10 valid analyses, then one each of a lift-off 422, an out-of-range 422, malformed
+JSON 400, a wrong content type 415, a batch of 4 with one bad item, an L4/L5 load), and
+stops it. Prints a table and exits 1 if a target is missed:
 
 - no 5xx, and every response the status (and body) its kind of request should get;
   no connection errors or timeouts;
 - /livez, sampled every 0.5 s during the measured phase over one keep-alive connection
-  to *each* worker (a separate process, so that the load generator's own work does not
-  delay the samples): every sample answered, max and p99 within ``--livez-ms``;
+  to *each* worker (found through /proc/net/tcp, since a new connection goes to whichever
+  worker accepts first, the idle one), from a separate process at normal priority, like
+  a kubelet's probe: every sample answered, max and p99 within ``--livez-ms``;
 - each worker's resident memory (VmRSS of /proc/<pid>/status) grows by less than
   ``--rss-growth-pct`` from the end of the warm-up to the end of the run;
 - the same worker processes at the end as at the start (none died and was replaced).
 
 The load generator is a small HTTP/1.1 client over asyncio streams, sending prebuilt
-requests: on a 2-core machine it shares the cores with the service, and a full client
-library would spend a good part of them on itself. Everything stays on 127.0.0.1, and
-every loop is bounded in time and count.
+requests, at nice ``--load-nice`` (10): on a 2-core machine it shares the cores with the
+service it measures, and a client elsewhere would not take the service's CPU; at equal
+priority (``--load-nice 0``) the scheduler takes turns between them, and the /livez tail
+shows it (see the report's CPU line, which also tells when other processes took a share).
+Everything stays on 127.0.0.1, and every loop is bounded in time and count.
 """
 
 from __future__ import annotations
@@ -281,7 +286,11 @@ class Service:
         )
 
     def __enter__(self) -> Service:
-        self.start()
+        try:
+            self.start()
+        except BaseException:
+            self.stop()  # a service that failed to start is not left running
+            raise
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -318,26 +327,30 @@ class Service:
         self.wait_ready(deadline)
 
     def wait_ready(self, deadline: float) -> None:
-        """Until /readyz is 200 on a connection to each worker (each warms up on its own)."""
-        conns: dict[int, http.client.HTTPConnection] = {}
-        while time.monotonic() < deadline and len(conns) < self.workers:
-            conns = connect_to_each(self.port, self.pids)
-        try:
-            if len(conns) < self.workers:
-                raise RuntimeError(f"could not reach every worker: {self.tail()}")
-            for conn in conns.values():
-                while True:
-                    conn.request("GET", "/readyz")
-                    response = conn.getresponse()
-                    response.read()
-                    if response.status == 200:
-                        break
-                    if time.monotonic() > deadline:
-                        raise RuntimeError(f"a worker never became ready: {self.tail()}")
-                    time.sleep(0.1)
-        finally:
-            for conn in conns.values():
-                conn.close()
+        """Until /readyz is 200 on a connection to each worker (each warms up on its own).
+
+        A connection lost while a worker starts (its loop busy past the keep-alive timeout)
+        is replaced; the deadline bounds it all."""
+        ready: set[int] = set()
+        while time.monotonic() < deadline and len(ready) < self.workers:
+            conns = connect_to_each(self.port, [p for p in self.pids if p not in ready])
+            try:
+                for pid, conn in conns.items():
+                    while time.monotonic() < deadline:
+                        conn.request("GET", "/readyz")
+                        response = conn.getresponse()
+                        response.read()
+                        if response.status == 200:
+                            ready.add(pid)
+                            break
+                        time.sleep(0.1)
+            except (OSError, http.client.HTTPException):
+                time.sleep(0.1)  # and connect again
+            finally:
+                for conn in conns.values():
+                    conn.close()
+        if len(ready) < self.workers:
+            raise RuntimeError(f"not every worker became ready: {self.tail()}")
 
     def stop(self) -> None:
         proc, self.proc = self.proc, None
@@ -352,6 +365,7 @@ class Service:
                     os.killpg(proc.pid, signal.SIGKILL)  # our own group only
                 proc.wait(STOP_TIMEOUT_S)
         self.log.close()
+        Path(self.log.name).unlink(missing_ok=True)  # what it said was read before, if needed
 
     def tail(self, n: int = 2000) -> str:
         self.log.flush()
@@ -607,6 +621,28 @@ class Report:
         return "\n".join(lines)
 
 
+def _load_process(
+    port: int, connections: int, starts: float, ends: float, pids: list[int], nice: int, out: Any
+) -> None:
+    """The load generator, in a process of its own (at its own niceness): sends back the
+    measured phase's tally and the snapshots at its start and end."""
+    try:
+        if nice:
+            os.nice(nice)
+        _warm, hot, begin = asyncio.run(_load(port, connections, starts, ends, pids))
+        out.send(("ok", hot, begin, Snapshot.take(pids)))
+    except Exception as exc:  # sent back rather than lost with the process
+        out.send(("error", repr(exc)))
+    out.close()
+
+
+def _receive(receiver: Any, timeout: float) -> Any:
+    with contextlib.suppress(EOFError, OSError):  # the process died: None
+        if receiver.poll(timeout):
+            return receiver.recv()
+    return None
+
+
 def run(
     seconds: float = 60,
     connections: int = 64,
@@ -619,30 +655,39 @@ def run(
     """Start the service, load it, stop it; the report (``livez_ms``/``rss_growth_pct``
     None: measured and reported, not a target)."""
     warmup = min(10.0, max(2.0, seconds / 4)) if warmup is None else warmup
+    ctx = multiprocessing.get_context("spawn")
     with Service(workers) as service:
         pids = list(service.pids)
-        starts = time.monotonic() + warmup
+        starts = time.monotonic() + warmup + 1  # (the two processes start within it)
         ends = starts + seconds
-        ctx = multiprocessing.get_context("spawn")
-        receiver, sender = ctx.Pipe(duplex=False)
-        sampler = ctx.Process(
-            target=_sampler, args=(service.port, pids, starts, ends, sender), daemon=True
-        )
-        sampler.start()
-        sender.close()
-        if load_nice:
-            os.nice(load_nice)  # this process (the load generator) only; see the docstring
-        _warm, hot, begin = asyncio.run(_load(service.port, connections, starts, ends, pids))
-        end = Snapshot.take(pids)
+        livez_in, livez_out = ctx.Pipe(duplex=False)
+        load_in, load_out = ctx.Pipe(duplex=False)
+        procs = [
+            ctx.Process(
+                target=_sampler, args=(service.port, pids, starts, ends, livez_out), daemon=True
+            ),
+            ctx.Process(
+                target=_load_process,
+                args=(service.port, connections, starts, ends, pids, load_nice, load_out),
+                daemon=True,
+            ),
+        ]
+        for proc in procs:
+            proc.start()
+        livez_out.close()
+        load_out.close()
+        grace = REQUEST_TIMEOUT_S + PROBE_TIMEOUT_S + 30
+        loaded = _receive(load_in, ends - time.monotonic() + grace)
+        livez_raw = _receive(livez_in, SAMPLE_INTERVAL_S * 4 + PROBE_TIMEOUT_S)
         stack = server_stack(pids[0])
         replaced = sorted(uvicorn_workers(service.proc.pid)) != sorted(pids)  # type: ignore[union-attr]
-        livez_raw = None
-        with contextlib.suppress(EOFError, OSError):  # the sampler died: reported as such
-            if receiver.poll(SAMPLE_INTERVAL_S * 4 + PROBE_TIMEOUT_S):
-                livez_raw = receiver.recv()
-        sampler.join(PROBE_TIMEOUT_S)
-        if sampler.is_alive():
-            sampler.kill()  # the process we started, by its handle
+        for proc in procs:
+            proc.join(PROBE_TIMEOUT_S)
+            if proc.is_alive():
+                proc.kill()  # a process we started, by its handle
+    if not loaded or loaded[0] != "ok":
+        raise RuntimeError(f"the load generator failed: {loaded and loaded[1]}")
+    _, hot, begin, end = loaded
     report = _report(
         seconds,
         warmup,

@@ -1,5 +1,7 @@
 """Property tests through HTTP: any valid task is answered by the schema, anything else is
-a client error naming a field; nothing a client sends gets a 500."""
+a client error naming a field; nothing a client sends gets a 500. Then schemathesis over
+the committed schema (openapi/openapi.json): every operation, a fixed seed, 300 fuzzed
+cases per operation on top of the schema's examples and coverage cases (about 30 s)."""
 
 from __future__ import annotations
 
@@ -138,7 +140,7 @@ FUZZ_CONFIG = schemathesis.Config.from_dict(
     }
 )
 fuzz_schema = schemathesis.openapi.from_path(SCHEMA_FILE, config=FUZZ_CONFIG)
-fuzz_schema.app = create_app(Settings())
+fuzz_schema.app = create_app(Settings(batch_processes=1))  # its batches are small
 
 # Rules of a valid task that involve two fields at once, which JSON Schema cannot state:
 # (pointer, problem type) of the 422 each gives. The schema documents both (the 422 of

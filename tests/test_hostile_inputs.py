@@ -465,13 +465,9 @@ def test_a_long_number_literal_is_read_as_its_value(client):
     assert r.status_code == 200, r.text[:300]
 
 
-def test_an_integer_beyond_pythons_digit_limit_is_a_400(client, problem):
-    """Python refuses to convert integers of more than 4300 digits; the body is still a 400."""
-    text = json.dumps(FULL_TASK).replace('"flexion_deg": 48', '"flexion_deg": 1' + "0" * 5000)
-    problem(post_text(client, "/v1/analyses", text), 400)
-
-
 def test_an_integer_beyond_pythons_digit_limit_is_an_invalid_json_problem(client, problem):
+    """Python refuses to convert integers of more than 4300 digits (a ValueError, not a
+    JSONDecodeError): still the invalid-json 400, not FastAPI's generic one or a 500."""
     text = json.dumps(FULL_TASK).replace('"flexion_deg": 48', '"flexion_deg": 1' + "0" * 5000)
     body = problem(post_text(client, "/v1/analyses", text), 400, "invalid-json")
     assert only_error(body)["pointer"] == ""
@@ -573,7 +569,7 @@ def server() -> Iterator[int]:
     from app.main import create_app
     from app.settings import Settings
 
-    app = create_app(Settings(max_body_bytes=SMALL_LIMIT))
+    app = create_app(Settings(max_body_bytes=SMALL_LIMIT, batch_processes=1))
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.bind(("127.0.0.1", 0))
     port = sock.getsockname()[1]

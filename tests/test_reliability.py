@@ -199,6 +199,8 @@ def test_a_stuck_computation_is_a_503_and_the_service_goes_on(
 
 
 def test_one_computation_at_a_time_even_after_a_timeout(make_client, monkeypatch):
+    """A timed-out request's computation goes on in its abandoned thread; the next one
+    must not run beside it (anyio gives the limiter's token back on the cancel)."""
     running = 0
     most = 0
     lock = threading.Lock()

@@ -74,7 +74,7 @@ def assert_unauthorized(r, problem) -> dict[str, Any]:
 @pytest.fixture(scope="module")
 def keyed():
     """One service with the keys for the module (its tests only read)."""
-    with running(create_app(Settings(api_keys=",".join(KEYS)))) as c:
+    with running(create_app(Settings(api_keys=",".join(KEYS), batch_processes=1))) as c:
         yield c
 
 
@@ -377,7 +377,7 @@ UI_TIMEOUT_MS = 60_000  # a guard against a stuck page, not a measurement
 def keyed_server() -> Iterator[str]:
     import uvicorn
 
-    app = create_app(Settings(api_keys=KEYS[0]))
+    app = create_app(Settings(api_keys=KEYS[0], batch_processes=1))
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.bind(("127.0.0.1", 0))
     port = sock.getsockname()[1]
