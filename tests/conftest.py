@@ -37,6 +37,29 @@ def running(app: FastAPI, *, wait_ready: bool = True, **kw: Any) -> Iterator[Tes
         yield client
 
 
+@contextmanager
+def serving(app: FastAPI) -> Iterator[int]:
+    """``app`` served by uvicorn on a free loopback port in a thread, ready; the port."""
+    import socket
+    import threading
+
+    import uvicorn
+
+    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    sock.bind(("127.0.0.1", 0))
+    port = sock.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    try:
+        assert app.state.readiness.ready.wait(READY_TIMEOUT_S), "the service did not become ready"
+        yield port
+    finally:
+        server.should_exit = True
+        thread.join(30)
+        sock.close()
+
+
 @pytest.fixture(scope="session")
 def client() -> Iterator[TestClient]:
     """The service with its default settings, warmed up."""

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import os
 import re
-import socket
-import threading
 from collections.abc import Iterator
 from pathlib import Path
 from urllib.parse import urlsplit
 
 import pytest
+
+from .conftest import serving
 
 pytestmark = pytest.mark.browser
 
@@ -36,25 +36,12 @@ UI_TIMEOUT_MS = 60_000  # a guard against a stuck page, not a measurement
 
 @pytest.fixture(scope="module")
 def server_url() -> Iterator[str]:
-    import uvicorn
-
     from app.main import create_app
     from app.settings import Settings
 
     app = create_app(Settings.model_construct())
-    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
-    thread.start()
-    try:
-        assert app.state.readiness.ready.wait(120), "the service did not become ready"
+    with serving(app) as port:
         yield f"http://127.0.0.1:{port}"
-    finally:
-        server.should_exit = True
-        thread.join(30)
-        sock.close()
 
 
 @pytest.fixture(scope="module")

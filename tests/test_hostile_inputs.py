@@ -16,7 +16,6 @@ from __future__ import annotations
 import copy
 import json
 import socket
-import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,8 @@ import pytest
 from app import examples
 from app.errors import MAX_FIELD_ERRORS
 from app.middleware import QUERY_MAX_BYTES, TASK_MAX_BODY_BYTES
+
+from .conftest import serving
 
 JSON = {"content-type": "application/json"}
 SCHEMA = json.loads(
@@ -564,25 +565,12 @@ SMALL_LIMIT = 8192
 @pytest.fixture(scope="module")
 def server() -> Iterator[int]:
     """uvicorn on a free loopback port, in a thread, with an 8 KiB body limit."""
-    import uvicorn
-
     from app.main import create_app
     from app.settings import Settings
 
     app = create_app(Settings(max_body_bytes=SMALL_LIMIT, batch_processes=1))
-    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
-    thread.start()
-    try:
-        assert app.state.readiness.ready.wait(120), "the service did not become ready"
+    with serving(app) as port:
         yield port
-    finally:
-        server.should_exit = True
-        thread.join(30)
-        sock.close()
 
 
 def _read_response(s: socket.socket) -> tuple[int, dict[str, str], bytes]:

@@ -15,8 +15,6 @@ import hmac
 import json
 import logging
 import re
-import socket
-import threading
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -30,6 +28,8 @@ from app.main import create_app
 from app.security import CHALLENGE, HEADER, SCHEME, KeyRing
 from app.settings import Settings
 from tests.conftest import running
+
+from .conftest import serving
 
 SCHEMA = json.loads(
     (Path(__file__).resolve().parents[1] / "openapi" / "openapi.json").read_text("utf-8")
@@ -375,22 +375,9 @@ UI_TIMEOUT_MS = 60_000  # a guard against a stuck page, not a measurement
 
 @pytest.fixture(scope="module")
 def keyed_server() -> Iterator[str]:
-    import uvicorn
-
     app = create_app(Settings(api_keys=KEYS[0], batch_processes=1))
-    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-    sock.bind(("127.0.0.1", 0))
-    port = sock.getsockname()[1]
-    server = uvicorn.Server(uvicorn.Config(app, log_level="warning", lifespan="on"))
-    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
-    thread.start()
-    try:
-        assert app.state.readiness.ready.wait(120), "the service did not become ready"
+    with serving(app) as port:
         yield f"http://127.0.0.1:{port}"
-    finally:
-        server.should_exit = True
-        thread.join(30)
-        sock.close()
 
 
 @pytest.mark.browser
