@@ -20,12 +20,20 @@ from .anthropometry import Bodies, from_percentile, population_table
 from .data import constants as K
 from .errors import InvalidInput
 from .limits import VERDICTS, verdict_codes
+from .linkage import ANKLES, JOINTS
 from .lowback import chaffin, schultz
 from .model import Task, TrunkSize, check_range
-from .posture import WARNING_MESSAGES, force_direction, warning_flags
-from .vec import cross
+from .posture import WARNING_MESSAGES, WARNINGS, force_direction, warning_flags
+from .vec import cross, dot, norm
 
 SIDES = ("right", "left")
+# the right foot's share of the ground reaction for each support (NaN: from the COP)
+_FORCED_SHARE = {"both": math.nan, "right": 1.0, "left": 0.0}
+# each warning as reported (code, message, field), in the columns of warning_flags
+_WARNING_ITEMS = tuple(
+    {"code": code, "message": WARNING_MESSAGES[code].format(thr), "field": ptr}
+    for code, ptr, thr in WARNINGS
+)
 
 
 def _num(x: float) -> float | None:
@@ -40,8 +48,8 @@ def _vec(a: Sequence[float]) -> list[float | None]:
 class _Inputs:
     bodies: Bodies
     posture: linkage.PostureArrays
-    hand_force_n: dict[str, np.ndarray]
-    support: np.ndarray
+    hand_force_n: np.ndarray  # (n, 2 sides, 3)
+    forced_share_right: np.ndarray  # (n,) 1 or 0 on one foot, NaN on both
     depth_m: np.ndarray
     width_m: np.ndarray
     cap: np.ndarray
@@ -49,8 +57,37 @@ class _Inputs:
     maximum_n: np.ndarray
 
 
+_NO_LOAD = (0.0, 0.0, 0.0)
+
+
+def _numbers(t: Task) -> tuple[float, ...]:
+    """One task's numbers, in the columns _stack reads (the layout of _COLUMNS)."""
+    p, loads, opts = t.posture, t.hand_loads, t.options
+    tr, r, l = p.trunk, p.right, p.left  # noqa: E741
+    hr, hl = loads.right, loads.left
+    right = _NO_LOAD if hr is None else (hr.magnitude_n, hr.vertical_deg, hr.horizontal_deg)
+    left = _NO_LOAD if hl is None else (hl.magnitude_n, hl.vertical_deg, hl.horizontal_deg)
+    return (
+        tr.flexion_deg, tr.lateral_bend_deg, tr.axial_rotation_deg,
+        r.upper_arm.vertical_deg, r.forearm.vertical_deg,
+        l.upper_arm.vertical_deg, l.forearm.vertical_deg,
+        r.upper_arm.horizontal_deg, r.forearm.horizontal_deg,
+        l.upper_arm.horizontal_deg, l.forearm.horizontal_deg,
+        r.upper_leg_deg, r.lower_leg_deg, l.upper_leg_deg, l.lower_leg_deg,
+        *right, *left,
+        opts.intensity_cap_n_per_cm2, opts.limits.action_n, opts.limits.maximum_n,
+        _FORCED_SHARE[opts.support],
+    )  # fmt: skip
+
+
+# column slices of the matrix of _numbers
+_TRUNK, _ARM_V, _ARM_H, _LEG = slice(0, 3), slice(3, 7), slice(7, 11), slice(11, 15)
+_LOADS, _CAP, _ACTION, _MAXIMUM, _SHARE = slice(15, 21), 21, 22, 23, 24
+
+
 def _stack(tasks: Sequence[Task]) -> _Inputs:
     n = len(tasks)
+    x = np.array([_numbers(t) for t in tasks], dtype=float).reshape(n, 25)
     stature = np.empty(n)
     mass = np.empty(n)
     by_sex: dict[str, list[int]] = {"male": [], "female": []}
@@ -64,46 +101,27 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
         if idx:
             pct = np.array([tasks[i].subject.percentile for i in idx])
             stature[idx], mass[idx] = from_percentile(sex, pct)
-    bodies = Bodies(stature, mass)
-
-    def col(get: Any) -> np.ndarray:
-        return np.fromiter((get(t) for t in tasks), float, n)
-
-    def sides(get: Any) -> dict[str, np.ndarray]:
-        return {s: col(lambda t, s=s: get(getattr(t.posture, s))) for s in SIDES}
-
-    posture = linkage.PostureArrays(
-        flexion_deg=col(lambda t: t.posture.trunk.flexion_deg),
-        bend_deg=col(lambda t: t.posture.trunk.lateral_bend_deg),
-        rotation_deg=col(lambda t: t.posture.trunk.axial_rotation_deg),
-        upper_arm_vertical_deg=sides(lambda s: s.upper_arm.vertical_deg),
-        upper_arm_horizontal_deg=sides(lambda s: s.upper_arm.horizontal_deg),
-        forearm_vertical_deg=sides(lambda s: s.forearm.vertical_deg),
-        forearm_horizontal_deg=sides(lambda s: s.forearm.horizontal_deg),
-        upper_leg_deg=sides(lambda s: s.upper_leg_deg),
-        lower_leg_deg=sides(lambda s: s.lower_leg_deg),
-    )
-    hand: dict[str, np.ndarray] = {}
-    for side in SIDES:
-        loads = [getattr(t.hand_loads, side) for t in tasks]
-        mag = np.fromiter((0.0 if h is None else h.magnitude_n for h in loads), float, n)
-        e = np.fromiter((0.0 if h is None else h.vertical_deg for h in loads), float, n)
-        a = np.fromiter((0.0 if h is None else h.horizontal_deg for h in loads), float, n)
-        hand[side] = mag[:, None] * force_direction(e, a)
+    loads = x[:, _LOADS].reshape(n, 2, 3)  # per side: magnitude, vertical, horizontal
+    hand = loads[:, :, :1] * force_direction(loads[:, :, 1], loads[:, :, 2])
     depth, width = schultz.reference_trunk(stature, mass)
     for i, t in enumerate(tasks):
         if t.options.trunk is not None:
             depth[i], width[i] = t.options.trunk.depth_m, t.options.trunk.width_m
     return _Inputs(
-        bodies=bodies,
-        posture=posture,
+        bodies=Bodies(stature, mass),
+        posture=linkage.PostureArrays(
+            trunk_deg=x[:, _TRUNK],
+            arm_vertical_deg=x[:, _ARM_V],
+            arm_horizontal_deg=x[:, _ARM_H],
+            leg_deg=x[:, _LEG],
+        ),
         hand_force_n=hand,
-        support=np.array([t.options.support for t in tasks]),
+        forced_share_right=x[:, _SHARE],
         depth_m=depth,
         width_m=width,
-        cap=col(lambda t: t.options.intensity_cap_n_per_cm2),
-        action_n=col(lambda t: t.options.limits.action_n),
-        maximum_n=col(lambda t: t.options.limits.maximum_n),
+        cap=x[:, _CAP],
+        action_n=x[:, _ACTION],
+        maximum_n=x[:, _MAXIMUM],
     )
 
 
@@ -136,8 +154,9 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
     inp = _stack(tasks)
     bodies, post = inp.bodies, inp.posture
     link = linkage.build(bodies, post)
-    st = statics.solve(bodies, link, inp.hand_force_n, inp.support)
-    mean_thigh = 0.5 * (post.upper_leg_deg["right"] + post.upper_leg_deg["left"])
+    st = statics.solve(bodies, link, inp.hand_force_n, inp.forced_share_right)
+    leg = post.leg_deg
+    mean_thigh = 0.5 * (leg[:, 0] + leg[:, 2])
     F5, M5 = st.joint("l5s1")
     F4, M4 = st.joint("l4l5")
     l5 = chaffin.solve(
@@ -149,52 +168,41 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
     )
 
     # L4/L5 local frame (§7): axial n, lateral l (shoulder line less its n part), anterior a.
-    P = link.points
-    n_ax = P["shoulder_center"] - P["l4l5"]
-    n_ax /= np.linalg.norm(n_ax, axis=-1, keepdims=True)
-    l_ax = link.shoulder_line - np.einsum("ij,ij->i", link.shoulder_line, n_ax)[:, None] * n_ax
-    l_ax /= np.linalg.norm(l_ax, axis=-1, keepdims=True)
-    a_ax = cross(n_ax, l_ax)
-    frame = np.stack([l_ax, a_ax, n_ax], axis=1)  # (n, 3 axes, 3 comps)
-    load_F = np.einsum("ikj,ij->ik", frame, F4)
-    load_M = np.einsum("ikj,ij->ik", frame, M4)
+    n_ax = link.point("shoulder_center") - link.point("l4l5")
+    n_ax /= norm(n_ax)[:, None]
+    line = link.shoulder_line
+    l_ax = line - dot(line, n_ax)[:, None] * n_ax
+    l_ax /= norm(l_ax)[:, None]
+    frame = np.empty((len(tasks), 3, 3))  # (n, axes l a n, components)
+    frame[:, 0], frame[:, 1], frame[:, 2] = l_ax, cross(n_ax, l_ax), n_ax
+    load = frame @ np.stack([F4, M4], axis=2)  # (n, axes, force / moment)
 
     bw = bodies.body_weight_n
-    flags = warning_flags(
-        post.flexion_deg,
-        post.bend_deg,
-        post.rotation_deg,
-        link.upper_arm_dir,
-        link.forearm_dir,
-        post.upper_leg_deg,
-        post.lower_leg_deg,
-    )
+    flags = warning_flags(post.trunk_deg, link.arm_dir, leg).tolist()
     l5_code = verdict_codes(l5.compression_n, inp.action_n, inp.maximum_n)
 
     # Plain Python lists once for the whole batch: indexing them is cheaper than numpy.
     L = {name: getattr(l5, name).tolist() for name in l5.__dataclass_fields__}
-    pos = {j: P[j].tolist() for j in statics.JOINTS}
-    frc = dict(zip(statics.JOINTS, st.force_n.transpose(1, 0, 2).tolist(), strict=True))
-    mom = dict(zip(statics.JOINTS, st.moment_nm.transpose(1, 0, 2).tolist(), strict=True))
+    pos = link.points[:, : len(JOINTS)].tolist()
+    frc, mom = st.force_n.tolist(), st.moment_nm.tolist()
     R = st.reaction_n.tolist()
     cop = st.cop_m.tolist()
     cog = st.cog_m.tolist()
     Tz = st.free_moment_nm.tolist()
-    fR = st.share_right.tolist()
-    fpt = {s: st.foot_point_m[s].tolist() for s in SIDES}
-    ank = {s: P[f"{s}_ankle"][:, :2].tolist() for s in SIDES}
+    shares = st.share.tolist()
+    fpt = st.foot_point_m.tolist()
+    ank = link.points[:, ANKLES, :2].tolist()
     H = bodies.stature_m.tolist()
     mass = bodies.mass_kg.tolist()
     bwl = bw.tolist()
     heel = bodies.dimension_m("heel_behind_ankle").tolist()
     toe = bodies.dimension_m("toe_in_front_of_ankle").tolist()
-    half_w = link.foot_half_width_m.tolist()
-    lF, lM = load_F.tolist(), load_M.tolist()
+    half_w = (0.5 * bodies.dimension_m("foot_breadth")).tolist()
+    lF, lM = load[:, :, 0].tolist(), load[:, :, 1].tolist()
     depth, width, cap = inp.depth_m.tolist(), inp.width_m.tolist(), inp.cap.tolist()
     res_F, res_M = st.max_force_residual_n.tolist(), st.max_moment_residual_nm.tolist()
     lifted = st.lifted.tolist()
     action, maximum = inp.action_n.tolist(), inp.maximum_n.tolist()
-    flag_rows = [(code, ptr, mask.tolist(), thr) for code, ptr, mask, thr in flags]
 
     out: list[dict[str, Any] | InvalidInput] = []
     for i, task in enumerate(tasks):
@@ -206,22 +214,22 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
         )
         feet_down = SIDES if task.options.support == "both" else (task.options.support,)
         bal = balance_mod.assess(
-            {s: (ank[s][i][0], ank[s][i][1]) for s in SIDES},
+            dict(zip(SIDES, ank[i], strict=True)),
             feet_down,
             heel[i],
             toe[i],
             half_w[i],
-            (cop[i][0], cop[i][1]),
+            cop[i],
             H[i],
         )
-        share = {"right": fR[i], "left": 1.0 - fR[i]}
+        share = dict(zip(SIDES, shares[i], strict=True))
         feet = {
             s: {
                 "force_n": [share[s] * r for r in R[i]],
-                "point_m": fpt[s][i],
+                "point_m": fpt[i][k],
                 "free_moment_nm": share[s] * Tz[i],
             }
-            for s in SIDES
+            for k, s in enumerate(SIDES)
         }
         horiz = math.hypot(R[i][0], R[i][1])
         l4_c = mi.compression_n
@@ -239,8 +247,8 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
                     "mass_kg": mass[i],
                 },
                 "joints": {
-                    j: {"position_m": pos[j][i], "force_n": frc[j][i], "moment_nm": mom[j][i]}
-                    for j in statics.JOINTS
+                    j: {"position_m": p, "force_n": f, "moment_nm": m}
+                    for j, p, f, m in zip(JOINTS, pos[i], frc[i], mom[i], strict=True)
                 },
                 "low_back": {
                     "l5s1": {
@@ -286,9 +294,7 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
                     ),
                 },
                 "warnings": [
-                    {"code": code, "message": WARNING_MESSAGES[code].format(thr), "field": ptr}
-                    for code, ptr, mask, thr in flag_rows
-                    if mask[i]
+                    dict(_WARNING_ITEMS[k]) for k, raised in enumerate(flags[i]) if raised
                 ],
             }
         )

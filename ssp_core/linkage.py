@@ -1,4 +1,12 @@
-"""MODEL.md §4: the link model's points, for a batch (arrays of shape (n, 3), metres)."""
+"""MODEL.md §4: the link model's points, for a batch (arrays of shape (n, points, 3), metres).
+
+Every point is the hip centre plus a sum of link vectors (a length times a unit vector):
+the elbow is the shoulder centre, half the shoulder line and the upper arm; the ankle
+is the hip, less the thigh and the shank. So the points are one constant incidence
+matrix (points x link vectors) applied to the batch's link vectors, and the centres of
+mass one constant matrix applied to the points: a few array operations for any batch,
+which is what makes a single task cheap.
+"""
 
 from __future__ import annotations
 
@@ -6,42 +14,157 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .anthropometry import Bodies, com_fraction
+from .anthropometry import DIMS, LINKS, Bodies
 from .data import constants as K
 from .posture import LEFT, RIGHT, leg_direction, limb_direction, trunk_axes
-from .vec import norm, vec3
+from .vec import norm
 
 SIDES = ("right", "left")
+
+#: the joints reported, in order; the link model's points are these and the shoulder centre
+JOINTS = (
+    "right_hand", "right_elbow", "right_shoulder",
+    "left_hand", "left_elbow", "left_shoulder",
+    "l4l5", "l5s1", "hip_center",
+    "right_hip", "right_knee", "right_ankle",
+    "left_hip", "left_knee", "left_ankle",
+)  # fmt: skip
+POINTS = (*JOINTS, "shoulder_center")
+POINT = {name: k for k, name in enumerate(POINTS)}
+
+
+def pair(first: int, second: int) -> slice:
+    """A slice picking indices ``first`` and ``second`` (basic slicing makes a view, which
+    costs a tenth of a fancy index on a single task's arrays)."""
+    return slice(first, second + 1, second - first)
+
+
+#: (right, left) pairs of points
+HANDS = pair(POINT["right_hand"], POINT["left_hand"])
+ANKLES = pair(POINT["right_ankle"], POINT["left_ankle"])
+
+#: arm segments in the columns of PostureArrays.arm_*_deg
+ARM_SEGMENTS = ("right_upper_arm", "right_forearm", "left_upper_arm", "left_forearm")
+#: leg angles in the columns of PostureArrays.leg_deg
+LEG_SEGMENTS = ("right_upper_leg", "right_lower_leg", "left_upper_leg", "left_lower_leg")
+_ARM_SIDE = np.array([RIGHT, RIGHT, LEFT, LEFT])
+
+#: segments with weight, in the order of Linkage.coms
+_LIMBS = ("hand_forearm", "upper_arm", "upper_leg", "lower_leg", "foot")
+SEGMENTS = (*(f"{s}_{limb}" for s in SIDES for limb in _LIMBS), "trunk", "pelvis")
+#: each segment's row of the segment table
+SEGMENT_LINKS = tuple(seg.split("_", 1)[1] if seg.startswith(SIDES) else seg for seg in SEGMENTS)
 
 
 @dataclass(frozen=True, slots=True)
 class PostureArrays:
-    """Posture angles of a batch (degrees, shape (n,)); sides keyed "right" / "left"."""
+    """Posture angles of a batch (degrees): ``trunk_deg`` (n, 3) flexion, lateral bend,
+    axial rotation; ``arm_vertical_deg`` / ``arm_horizontal_deg`` (n, 4) in ARM_SEGMENTS
+    order; ``leg_deg`` (n, 4) in LEG_SEGMENTS order."""
 
-    flexion_deg: np.ndarray
-    bend_deg: np.ndarray
-    rotation_deg: np.ndarray
-    upper_arm_vertical_deg: dict[str, np.ndarray]
-    upper_arm_horizontal_deg: dict[str, np.ndarray]
-    forearm_vertical_deg: dict[str, np.ndarray]
-    forearm_horizontal_deg: dict[str, np.ndarray]
-    upper_leg_deg: dict[str, np.ndarray]
-    lower_leg_deg: dict[str, np.ndarray]
+    trunk_deg: np.ndarray
+    arm_vertical_deg: np.ndarray
+    arm_horizontal_deg: np.ndarray
+    leg_deg: np.ndarray
+
+    @property
+    def flexion_deg(self) -> np.ndarray:
+        return self.trunk_deg[:, 0]
+
+
+# -- the link vectors and their incidence ---------------------------------------------------
+# Link vectors, each a unit vector per task times a length per stature:
+_VECTORS = (
+    ("pelvis", LINKS["pelvis"]["length_per_stature"]),  # hip centre -> L5/S1
+    ("trunk", DIMS["trunk_axis"]),  # hip centre -> shoulder centre (the trunk axis t)
+    ("lumbar", DIMS["l4l5_above_l5s1"]),  # L5/S1 -> L4/L5, along L5/S1 -> shoulder centre
+    ("half_shoulders", 0.5 * DIMS["shoulder_width"]),  # shoulder centre -> right shoulder
+    ("right_upper_arm", LINKS["upper_arm"]["length_per_stature"]),  # shoulder -> elbow
+    ("right_forearm", LINKS["hand_forearm"]["length_per_stature"]),  # elbow -> grip
+    ("left_upper_arm", LINKS["upper_arm"]["length_per_stature"]),
+    ("left_forearm", LINKS["hand_forearm"]["length_per_stature"]),
+    ("half_hips", 0.5 * DIMS["hip_width"]),  # hip centre -> right hip, along +X
+    # knee -> hip and ankle -> knee: the leg angles give distal -> proximal directions
+    *((seg, LINKS[seg.split("_", 1)[1]]["length_per_stature"]) for seg in LEG_SEGMENTS),
+)
+_V = {name: k for k, name in enumerate(v[0] for v in _VECTORS)}
+_LENGTH_PER_STATURE = np.array([v[1] for v in _VECTORS])
+
+
+def _incidence() -> np.ndarray:
+    """(points x link vectors): each point as the hip centre plus signed link vectors."""
+    paths: dict[str, dict[str, float]] = {
+        "hip_center": {},
+        "l5s1": {"pelvis": 1},
+        "l4l5": {"pelvis": 1, "lumbar": 1},
+        "shoulder_center": {"trunk": 1},
+    }
+    for side, sign in (("right", RIGHT), ("left", LEFT)):
+        shoulder = {"trunk": 1, "half_shoulders": sign}
+        elbow = {**shoulder, f"{side}_upper_arm": 1}
+        paths[f"{side}_shoulder"] = shoulder
+        paths[f"{side}_elbow"] = elbow
+        paths[f"{side}_hand"] = {**elbow, f"{side}_forearm": 1}
+        hip = {"half_hips": sign}
+        knee = {**hip, f"{side}_upper_leg": -1}  # leg vectors point distal -> proximal
+        paths[f"{side}_hip"] = hip
+        paths[f"{side}_knee"] = knee
+        paths[f"{side}_ankle"] = {**knee, f"{side}_lower_leg": -1}
+    S = np.zeros((len(POINTS), len(_VECTORS)))
+    for point, path in paths.items():
+        for vec, sign in path.items():
+            S[POINT[point], _V[vec]] = sign
+    return S
+
+
+def _com_matrix() -> np.ndarray:
+    """(segments x points): each centre of mass on its link, at its fraction from the
+    proximal end (MODEL.md §2); a foot's centre is placed from its ankle afterwards."""
+    ends = {
+        "hand_forearm": ("elbow", "hand"),
+        "upper_arm": ("shoulder", "elbow"),
+        "upper_leg": ("hip", "knee"),
+        "lower_leg": ("knee", "ankle"),
+        "foot": ("ankle", "ankle"),
+    }
+    C = np.zeros((len(SEGMENTS), len(POINTS)))
+    for k, (seg, link) in enumerate(zip(SEGMENTS, SEGMENT_LINKS, strict=True)):
+        if link in ends:
+            side = seg.split("_", 1)[0]
+            near, far = (f"{side}_{e}" for e in ends[link])
+        else:
+            near, far = {"trunk": ("l5s1", "shoulder_center"), "pelvis": ("hip_center", "l5s1")}[
+                link
+            ]
+        c = LINKS[link]["com_fraction"] or 0.0
+        C[k, POINT[near]] += 1.0 - c
+        C[k, POINT[far]] += c
+    return C
+
+
+INCIDENCE = _incidence()
+COM_MATRIX = _com_matrix()
+_FEET = pair(SEGMENTS.index("right_foot"), SEGMENTS.index("left_foot"))
+# the foot's weight acts at its rectangle's centre, at its own sole height (per stature)
+_FOOT_OFFSET = np.array(
+    [0.0, 0.5 * (DIMS["toe_in_front_of_ankle"] - DIMS["heel_behind_ankle"]), -DIMS["ankle_height"]]
+)
 
 
 @dataclass(frozen=True, slots=True)
 class Linkage:
     """Joint points and centres of mass (global frame, origin of §1), plus the frames used."""
 
-    points: dict[str, np.ndarray]  # joint name -> (n, 3)
-    coms: dict[str, np.ndarray]  # segment name -> (n, 3)
+    points: np.ndarray  # (n, POINTS, 3)
+    coms: np.ndarray  # (n, SEGMENTS, 3)
     trunk_axis: np.ndarray  # t, (n, 3)
     shoulder_line: np.ndarray  # l, (n, 3)
-    upper_arm_dir: dict[str, np.ndarray]
-    forearm_dir: dict[str, np.ndarray]
+    arm_dir: np.ndarray  # (n, ARM_SEGMENTS, 3) unit vectors
     pelvic_rotation_deg: np.ndarray  # rho, (n,)
-    foot_half_length_m: np.ndarray  # (n,) half of heel-to-toe
-    foot_half_width_m: np.ndarray
+
+    def point(self, name: str) -> np.ndarray:
+        """One point of every task, (n, 3)."""
+        return self.points[:, POINT[name]]
 
 
 def pelvic_rotation_deg(flexion_deg: np.ndarray) -> np.ndarray:
@@ -52,80 +175,41 @@ def pelvic_rotation_deg(flexion_deg: np.ndarray) -> np.ndarray:
 
 def build(bodies: Bodies, p: PostureArrays) -> Linkage:
     n = bodies.stature_m.shape[0]
-    t, line = trunk_axes(p.flexion_deg, p.bend_deg, p.rotation_deg)
-    rho = pelvic_rotation_deg(p.flexion_deg)
+    H = bodies.stature_m
+    trunk = p.trunk_deg
+    t, line = trunk_axes(trunk[:, 0], trunk[:, 1], trunk[:, 2])
+    rho = pelvic_rotation_deg(trunk[:, 0])
     rr = np.radians(rho)
 
-    hip_center = np.zeros((n, 3))
-    l5s1 = hip_center + bodies.length_m("pelvis")[:, None] * vec3(0.0, np.sin(rr), np.cos(rr))
-    shoulder_center = hip_center + bodies.dimension_m("trunk_axis")[:, None] * t
-    half_shoulders = 0.5 * bodies.dimension_m("shoulder_width")[:, None] * line
-    along = shoulder_center - l5s1
-    along /= norm(along)[:, None]
-    l4l5 = l5s1 + bodies.dimension_m("l4l5_above_l5s1")[:, None] * along
-
-    pts: dict[str, np.ndarray] = {
-        "hip_center": hip_center,
-        "l5s1": l5s1,
-        "l4l5": l4l5,
-        "shoulder_center": shoulder_center,
-    }
-    upper_dir, fore_dir = {}, {}
-    half_hips = 0.5 * bodies.dimension_m("hip_width")
-    for side, sign in (("right", RIGHT), ("left", LEFT)):
-        shoulder = shoulder_center + sign * half_shoulders
-        upper_dir[side] = limb_direction(
-            p.upper_arm_vertical_deg[side], p.upper_arm_horizontal_deg[side], sign
-        )
-        fore_dir[side] = limb_direction(
-            p.forearm_vertical_deg[side], p.forearm_horizontal_deg[side], sign
-        )
-        elbow = shoulder + bodies.length_m("upper_arm")[:, None] * upper_dir[side]
-        grip = elbow + bodies.length_m("hand_forearm")[:, None] * fore_dir[side]
-        hip = hip_center + vec3(sign * half_hips, 0.0, 0.0)
-        knee = hip - bodies.length_m("upper_leg")[:, None] * leg_direction(p.upper_leg_deg[side])
-        ankle = knee - bodies.length_m("lower_leg")[:, None] * leg_direction(p.lower_leg_deg[side])
-        pts.update(
-            {
-                f"{side}_shoulder": shoulder,
-                f"{side}_elbow": elbow,
-                f"{side}_hand": grip,
-                f"{side}_hip": hip,
-                f"{side}_knee": knee,
-                f"{side}_ankle": ankle,
-            }
-        )
+    unit = np.zeros((n, len(_VECTORS), 3))
+    unit[:, _V["pelvis"], 1] = np.sin(rr)
+    unit[:, _V["pelvis"], 2] = np.cos(rr)
+    unit[:, _V["trunk"]] = t
+    # L4/L5 lies on the line from L5/S1 to the shoulder centre
+    along = DIMS["trunk_axis"] * t - LINKS["pelvis"]["length_per_stature"] * unit[:, 0]
+    unit[:, _V["lumbar"]] = along / norm(along)[:, None]
+    unit[:, _V["half_shoulders"]] = line
+    arm = limb_direction(p.arm_vertical_deg, p.arm_horizontal_deg, _ARM_SIDE)
+    unit[:, _V["right_upper_arm"] : _V["left_forearm"] + 1] = arm
+    unit[:, _V["half_hips"], 0] = 1.0
+    unit[:, _V["right_upper_leg"] :] = leg_direction(p.leg_deg)
+    unit *= (H[:, None] * _LENGTH_PER_STATURE)[:, :, None]
+    pts = INCIDENCE @ unit  # (n, points, 3)
 
     # §4.5: floor under the lower ankle, origin midway between the ankles' projections.
-    ankle_h = bodies.dimension_m("ankle_height")
-    floor_z = np.minimum(pts["right_ankle"][:, 2], pts["left_ankle"][:, 2]) - ankle_h
-    mid = 0.5 * (pts["right_ankle"] + pts["left_ankle"])
-    shift = vec3(mid[:, 0], mid[:, 1], floor_z)
-    for k in pts:
-        pts[k] = pts[k] - shift
+    ankles = pts[:, ANKLES]
+    shift = np.empty((n, 1, 3))
+    shift[:, 0, :2] = 0.5 * (ankles[:, 0, :2] + ankles[:, 1, :2])
+    shift[:, 0, 2] = np.minimum(ankles[:, 0, 2], ankles[:, 1, 2]) - DIMS["ankle_height"] * H
+    pts -= shift
 
-    heel = bodies.dimension_m("heel_behind_ankle")
-    toe = bodies.dimension_m("toe_in_front_of_ankle")
-    coms: dict[str, np.ndarray] = {}
-    for side in SIDES:
-        sh, el, gr = pts[f"{side}_shoulder"], pts[f"{side}_elbow"], pts[f"{side}_hand"]
-        hp, kn, an = pts[f"{side}_hip"], pts[f"{side}_knee"], pts[f"{side}_ankle"]
-        coms[f"{side}_hand_forearm"] = el + com_fraction("hand_forearm") * (gr - el)
-        coms[f"{side}_upper_arm"] = sh + com_fraction("upper_arm") * (el - sh)
-        coms[f"{side}_upper_leg"] = hp + com_fraction("upper_leg") * (kn - hp)
-        coms[f"{side}_lower_leg"] = kn + com_fraction("lower_leg") * (an - kn)
-        # the foot's weight acts at its rectangle's centre, at its own sole height
-        coms[f"{side}_foot"] = an + vec3(0.0, 0.5 * (toe - heel), -ankle_h)
-    coms["trunk"] = pts["l5s1"] + com_fraction("trunk") * (pts["shoulder_center"] - pts["l5s1"])
-    coms["pelvis"] = pts["hip_center"] + com_fraction("pelvis") * (pts["l5s1"] - pts["hip_center"])
+    coms = COM_MATRIX @ pts
+    coms[:, _FEET] += (H[:, None] * _FOOT_OFFSET)[:, None, :]
     return Linkage(
         points=pts,
         coms=coms,
         trunk_axis=t,
         shoulder_line=line,
-        upper_arm_dir=upper_dir,
-        forearm_dir=fore_dir,
+        arm_dir=arm,
         pelvic_rotation_deg=rho,
-        foot_half_length_m=0.5 * (toe + heel),
-        foot_half_width_m=0.5 * bodies.dimension_m("foot_breadth"),
     )

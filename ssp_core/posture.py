@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .data import constants as K
-from .vec import cross, norm, vec3
+from .vec import vec3
 
 RIGHT, LEFT = 1.0, -1.0
 
@@ -19,20 +19,16 @@ def trunk_axes(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(t, l): the trunk axis (hip centre -> shoulder centre) and the shoulder line (to the right).
 
-    t = (sin b, cos b cos f, cos b sin f); l0 = X minus its t component, normalised
-    (|l0| = cos b >= 0.5 within the limits); l = cos r l0 + sin r (t x l0).
+    t = (sin b, cos b cos f, cos b sin f); l0 = X minus its t component, normalised,
+    which is (cos b, -sin b cos f, -sin b sin f) (|X - (X.t) t| = cos b >= 0.5 within
+    the limits); t x l0 = (0, sin f, -cos f); and l = cos r l0 + sin r (t x l0).
     """
     f = np.radians(flexion_deg)
     b = np.radians(bend_deg)
     r = np.radians(rotation_deg)
-    cb = np.cos(b)
-    t = vec3(np.sin(b), cb * np.cos(f), cb * np.sin(f))
-    l0 = np.zeros_like(t)
-    l0[:, 0] = 1.0
-    l0 -= t[:, :1] * t
-    l0 /= norm(l0)[:, None]
-    a0 = cross(t, l0)
-    shoulder_line = np.cos(r)[:, None] * l0 + np.sin(r)[:, None] * a0
+    sf, cf, sb, cb, sr, cr = np.sin(f), np.cos(f), np.sin(b), np.cos(b), np.sin(r), np.cos(r)
+    t = vec3(sb, cb * cf, cb * sf)
+    shoulder_line = vec3(cr * cb, sr * sf - cr * sb * cf, -(cr * sb * sf + sr * cf))
     return t, shoulder_line
 
 
@@ -67,73 +63,46 @@ WARNING_MESSAGES = {
 }
 
 
-def warning_flags(
-    flexion_deg: np.ndarray,
-    bend_deg: np.ndarray,
-    rotation_deg: np.ndarray,
-    upper_arm: dict[str, np.ndarray],
-    forearm: dict[str, np.ndarray],
-    upper_leg_deg: dict[str, np.ndarray],
-    lower_leg_deg: dict[str, np.ndarray],
-) -> list[tuple[str, str, np.ndarray, float]]:
-    """Every warning of §3 as (code, JSON pointer, boolean mask over the batch, threshold).
-
-    ``upper_arm`` and ``forearm`` map a side to the segment's unit vectors (n, 3); the
-    leg dictionaries map a side to its angles.
-    """
-    flags: list[tuple[str, str, np.ndarray, float]] = []
-    cos_min = np.cos(np.radians(K.WARN_ELBOW_INCLUDED_MIN_DEG))
-    for side in ("right", "left"):
-        # included angle between elbow -> shoulder (-upper) and elbow -> grip (forearm)
-        cos_incl = -np.einsum("ij,ij->i", upper_arm[side], forearm[side])
-        flags.append(
-            (
-                "elbow_angle_small",
-                f"/posture/{side}/forearm",
-                cos_incl > cos_min,
-                K.WARN_ELBOW_INCLUDED_MIN_DEG,
-            )
-        )
-        kappa = upper_leg_deg[side] - lower_leg_deg[side]
-        ptr = f"/posture/{side}/lower_leg_deg"
-        flags.append(
-            (
-                "knee_flexion_large",
-                ptr,
-                kappa > K.WARN_KNEE_FLEXION_MAX_DEG,
-                K.WARN_KNEE_FLEXION_MAX_DEG,
-            )
-        )
-        flags.append(
+#: the warnings of §3, in the order of the columns of :func:`warning_flags`:
+#: (code, JSON pointer of the field to look at, threshold)
+WARNINGS: tuple[tuple[str, str, float], ...] = (
+    *(
+        row
+        for side in ("right", "left")
+        for row in (
+            ("elbow_angle_small", f"/posture/{side}/forearm", K.WARN_ELBOW_INCLUDED_MIN_DEG),
+            ("knee_flexion_large", f"/posture/{side}/lower_leg_deg", K.WARN_KNEE_FLEXION_MAX_DEG),
             (
                 "knee_hyperextended",
-                ptr,
-                kappa < K.WARN_KNEE_HYPEREXTENSION_DEG,
+                f"/posture/{side}/lower_leg_deg",
                 K.WARN_KNEE_HYPEREXTENSION_DEG,
-            )
+            ),
         )
-    flags.append(
-        (
-            "lateral_bend_large",
-            "/posture/trunk/lateral_bend_deg",
-            np.abs(bend_deg) > K.WARN_LATERAL_BEND_DEG,
-            K.WARN_LATERAL_BEND_DEG,
-        )
-    )
-    flags.append(
-        (
-            "axial_rotation_large",
-            "/posture/trunk/axial_rotation_deg",
-            np.abs(rotation_deg) > K.WARN_AXIAL_ROTATION_DEG,
-            K.WARN_AXIAL_ROTATION_DEG,
-        )
-    )
-    flags.append(
-        (
-            "trunk_flexion_large",
-            "/posture/trunk/flexion_deg",
-            flexion_deg > K.WARN_TRUNK_FLEXION_DEG,
-            K.WARN_TRUNK_FLEXION_DEG,
-        )
-    )
-    return flags
+    ),
+    ("lateral_bend_large", "/posture/trunk/lateral_bend_deg", K.WARN_LATERAL_BEND_DEG),
+    ("axial_rotation_large", "/posture/trunk/axial_rotation_deg", K.WARN_AXIAL_ROTATION_DEG),
+    ("trunk_flexion_large", "/posture/trunk/flexion_deg", K.WARN_TRUNK_FLEXION_DEG),
+)
+_COS_ELBOW_MIN = float(np.cos(np.radians(K.WARN_ELBOW_INCLUDED_MIN_DEG)))
+
+
+def warning_flags(trunk_deg: np.ndarray, arm_dir: np.ndarray, leg_deg: np.ndarray) -> np.ndarray:
+    """Every warning of §3 as a boolean matrix (n, len(WARNINGS)), columns as WARNINGS.
+
+    ``trunk_deg`` is (n, 3) flexion, bend, rotation; ``arm_dir`` the arm segments' unit
+    vectors (n, 4, 3: right upper arm, right forearm, left upper arm, left forearm);
+    ``leg_deg`` (n, 4: right upper leg, right lower leg, left upper leg, left lower leg).
+    """
+    n = trunk_deg.shape[0]
+    out = np.empty((n, len(WARNINGS)), dtype=bool)
+    # columns 0-2 are the right side's, 3-5 the left's: a step of 3 picks one warning
+    # for both sides. The included angle is between elbow -> shoulder (-upper arm) and
+    # elbow -> grip (forearm).
+    out[:, 0:6:3] = -(arm_dir[:, 0::2] * arm_dir[:, 1::2]).sum(axis=2) > _COS_ELBOW_MIN
+    kappa = leg_deg[:, 0::2] - leg_deg[:, 1::2]  # knee flexion, per side
+    out[:, 1:6:3] = kappa > K.WARN_KNEE_FLEXION_MAX_DEG
+    out[:, 2:6:3] = kappa < K.WARN_KNEE_HYPEREXTENSION_DEG
+    out[:, 6] = np.abs(trunk_deg[:, 1]) > K.WARN_LATERAL_BEND_DEG
+    out[:, 7] = np.abs(trunk_deg[:, 2]) > K.WARN_AXIAL_ROTATION_DEG
+    out[:, 8] = trunk_deg[:, 0] > K.WARN_TRUNK_FLEXION_DEG
+    return out

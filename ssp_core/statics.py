@@ -15,24 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .anthropometry import Bodies
+from .anthropometry import LINKS, Bodies
 from .data import constants as K
-from .linkage import SIDES, Linkage
-from .vec import cross, dot
+from .linkage import ANKLES, HANDS, JOINTS, SEGMENT_LINKS, SEGMENTS, SIDES, Linkage
+from .vec import cross
 
-#: the order in which joints are reported
-JOINTS = (
-    "right_hand", "right_elbow", "right_shoulder",
-    "left_hand", "left_elbow", "left_shoulder",
-    "l4l5", "l5s1", "hip_center",
-    "right_hip", "right_knee", "right_ankle",
-    "left_hip", "left_knee", "left_ankle",
-)  # fmt: skip
-
-_LIMBS = ("hand_forearm", "upper_arm", "upper_leg", "lower_leg", "foot")
-#: segments with weight, keyed as the linkage's centres of mass and the segment table
-SEGMENTS = (*(f"{s}_{limb}" for s in SIDES for limb in _LIMBS), "trunk", "pelvis")
-_SEGMENT_LINKS = tuple(seg.split("_", 1)[1] if seg.startswith(SIDES) else seg for seg in SEGMENTS)
 LOADS = ("right_load", "left_load")
 REACTIONS = ("right_reaction", "left_reaction")
 ITEMS = (*SEGMENTS, *LOADS, *REACTIONS)
@@ -97,6 +84,15 @@ def _free_bodies() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
 
 BEYOND = _beyond()
 FREE_BODIES, _B, _A = _free_bodies()
+# The audit's incidence on (reported joint loads, items) side by side, with a last row
+# for the whole body (every item, no joint).
+_AUDIT = np.vstack([np.hstack([_B, _A]), np.r_[np.zeros(len(JOINTS)), np.ones(len(ITEMS))]])
+_N_J, _N_SEG, _N_KNOWN = len(JOINTS), len(SEGMENTS), len(SEGMENTS) + len(LOADS)
+_LOAD_ITEMS = slice(_N_SEG, _N_KNOWN)
+_REACTION_ITEMS = slice(_N_KNOWN, len(ITEMS))
+_COP_SIGN = np.array([1.0, -1.0])
+#: each segment's weight per body weight (MODEL.md §2), in SEGMENTS order
+WEIGHT_FRACTION = np.array([LINKS[link]["weight_per_body_weight"] for link in SEGMENT_LINKS])
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,8 +102,8 @@ class Statics:
     reaction_n: np.ndarray  # total ground reaction (n, 3)
     cop_m: np.ndarray  # centre of pressure (n, 2)
     free_moment_nm: np.ndarray  # T_z (n,)
-    share_right: np.ndarray  # f_R (n,)
-    foot_point_m: dict[str, np.ndarray]  # side -> (n, 2), where that foot's reaction acts
+    share: np.ndarray  # (n, 2): f_R, f_L = 1 - f_R
+    foot_point_m: np.ndarray  # (n, 2 sides, 2): where each foot's reaction acts
     cog_m: np.ndarray  # centre of gravity of the body weights (n, 3)
     lifted: np.ndarray  # (n,) bool: R_z < 0.05 BW
     max_force_residual_n: np.ndarray  # (n,)
@@ -120,78 +116,79 @@ class Statics:
 
 
 def solve(
-    bodies: Bodies, link: Linkage, hand_force_n: dict[str, np.ndarray], support: np.ndarray
+    bodies: Bodies, link: Linkage, hand_force_n: np.ndarray, forced_share_right: np.ndarray
 ) -> Statics:
     """Every joint load, the ground reaction and its split, and the equilibrium audit.
 
-    ``hand_force_n`` maps a side to the force on that hand (n, 3); ``support`` holds
-    "both", "right" or "left" per task.
+    ``hand_force_n`` is the force on each hand (n, 2 sides, 3). ``forced_share_right``
+    is the right foot's share of the reaction when one foot carries it all (1 or 0),
+    NaN when both feet stand and the share follows from the centre of pressure.
     """
     n = bodies.stature_m.shape[0]
     P = link.points
-    weight = np.stack([bodies.weight_n(link) for link in _SEGMENT_LINKS], axis=1)
-    r = np.empty((n, len(ITEMS), 3))
-    F = np.zeros((n, len(ITEMS), 3))
-    tau = np.zeros((n, len(ITEMS), 3))
-    for k, seg in enumerate(SEGMENTS):
-        r[:, k] = link.coms[seg]
-    F[:, : len(SEGMENTS), 2] = -weight
-    for s in SIDES:
-        r[:, _I[f"{s}_load"]] = P[f"{s}_hand"]
-        F[:, _I[f"{s}_load"]] = hand_force_n[s]
+    bw = bodies.body_weight_n
+    weight = bw[:, None] * WEIGHT_FRACTION
+    # X holds the reported joint loads, then the items; the audit reads all of it at once.
+    # Each row is a force and its moment about the origin.
+    X = np.zeros((n, _N_J + len(ITEMS), 6))
+    F = X[:, _N_J:]
+    r = np.empty((n, len(ITEMS), 3))  # where each item acts
+    r[:, :_N_SEG] = link.coms
+    F[:, :_N_SEG, 2] = -weight
+    r[:, _LOAD_ITEMS] = P[:, HANDS]
+    F[:, _LOAD_ITEMS, :3] = hand_force_n
 
     # Whole body (§5): the reaction balances the weights and hand loads about the origin.
-    known = slice(0, len(SEGMENTS) + len(LOADS))
-    total_F = F[:, known].sum(axis=1)
-    total_M = cross(r[:, known], F[:, known]).sum(axis=1)
-    R = -total_F
-    lifted = R[:, 2] < K.LIFT_OFF_FRACTION_BW * bodies.body_weight_n
+    known = slice(0, _N_KNOWN)
+    F[:, known, 3:] = cross(r[:, known], F[:, known, :3])
+    total = F[:, known].sum(axis=1)
+    R, total_M = -total[:, :3], total[:, 3:]
+    lifted = R[:, 2] < K.LIFT_OFF_FRACTION_BW * bw
     Rz = np.where(lifted, np.nan, R[:, 2])
-    cop = np.column_stack([total_M[:, 1] / Rz, -total_M[:, 0] / Rz])
+    cop = total_M[:, 1::-1] * _COP_SIGN / Rz[:, None]  # (M_y, -M_x) / R_z
     Tz = -(total_M[:, 2] + cop[:, 0] * R[:, 1] - cop[:, 1] * R[:, 0])
 
     # Split between the feet: project the COP on the ankle-to-ankle segment.
-    A_R, A_L = P["right_ankle"][:, :2], P["left_ankle"][:, :2]
+    A = P[:, ANKLES, :2]  # (n, right / left, 2)
+    A_R, A_L = A[:, 0], A[:, 1]
     d = A_R - A_L
-    f_R = np.clip(((cop - A_L) * d).sum(axis=1) / (d * d).sum(axis=1), 0.0, 1.0)
-    f_R = np.where(support == "right", 1.0, np.where(support == "left", 0.0, f_R))
-    share = {"right": f_R, "left": 1.0 - f_R}
-    delta = cop - (f_R[:, None] * A_R + (1.0 - f_R)[:, None] * A_L)
-    foot_point = {"right": A_R + delta, "left": A_L + delta}
-    for s, A in (("right", A_R), ("left", A_L)):
-        k = _I[f"{s}_reaction"]
-        r[:, k, :2] = A + delta
-        r[:, k, 2] = 0.0
-        F[:, k] = share[s][:, None] * R
-        tau[:, k, 2] = share[s] * Tz
+    f_R = np.minimum(np.maximum(((cop - A_L) * d).sum(axis=1) / (d * d).sum(axis=1), 0.0), 1.0)
+    f_R = np.where(np.isnan(forced_share_right), f_R, forced_share_right)
+    share = np.empty((n, 2))
+    share[:, 0] = f_R
+    share[:, 1] = 1.0 - f_R
+    foot_point = A + (cop - (share[:, :1] * A_R + share[:, 1:] * A_L))[:, None, :]
+    reaction = F[:, _REACTION_ITEMS]
+    r[:, _REACTION_ITEMS, :2] = foot_point
+    r[:, _REACTION_ITEMS, 2] = 0.0
+    reaction[:, :, :3] = share[:, :, None] * R[:, None, :]
+    reaction[:, :, 3:] = cross(r[:, _REACTION_ITEMS], reaction[:, :, :3])
+    reaction[:, :, 5] += share * Tz[:, None]  # each foot's share of the free moment
 
-    # Joint loads: resultants of the items beyond each joint.
-    m_origin = cross(r, F) + tau  # each item's moment about the origin
-    joints_P = np.stack([P[j] for j in JOINTS], axis=1)
-    FJ = np.einsum("jk,nkc->njc", BEYOND, F)
-    MJ = np.einsum("jk,nkc->njc", BEYOND, m_origin) - cross(joints_P, FJ)
+    # Joint loads: resultants of the items beyond each joint, moved to the joint.
+    joints_P = P[:, :_N_J]
+    JL = BEYOND @ F  # (n, joints, force and moment about the origin)
+    FJ = JL[:, :, :3]
+    arm = cross(joints_P, FJ)
+    MJ = JL[:, :, 3:] - arm
 
-    # Audit (§10): the whole body, and every segment as a free body, from the reported loads.
-    MJ_origin = MJ + cross(joints_P, FJ)
-    body_F = np.einsum("bj,njc->nbc", _B, FJ) + np.einsum("bk,nkc->nbc", _A, F)
-    body_M = np.einsum("bj,njc->nbc", _B, MJ_origin) + np.einsum("bk,nkc->nbc", _A, m_origin)
-    whole_F = F.sum(axis=1)
-    whole_M = m_origin.sum(axis=1)
-    res_F = np.maximum(np.sqrt((body_F**2).sum(axis=2)).max(axis=1), np.sqrt(dot(whole_F, whole_F)))
-    res_M = np.maximum(np.sqrt((body_M**2).sum(axis=2)).max(axis=1), np.sqrt(dot(whole_M, whole_M)))
+    # Audit (§10): every segment as a free body and the whole body, from the reported loads.
+    X[:, :_N_J, :3] = FJ
+    X[:, :_N_J, 3:] = MJ + arm
+    body = (_AUDIT @ X).reshape(n, -1, 2, 3)  # (n, bodies, force / moment, 3)
+    res = np.sqrt((body * body).sum(axis=3)).max(axis=1)  # (n, force / moment)
 
-    w = weight.sum(axis=1)
-    cog = np.einsum("nk,nkc->nc", weight, r[:, : len(SEGMENTS)]) / w[:, None]
+    cog = (weight[:, None, :] @ r[:, :_N_SEG])[:, 0] / weight.sum(axis=1)[:, None]
     return Statics(
         force_n=FJ,
         moment_nm=MJ,
         reaction_n=R,
         cop_m=cop,
         free_moment_nm=Tz,
-        share_right=f_R,
+        share=share,
         foot_point_m=foot_point,
         cog_m=cog,
         lifted=lifted,
-        max_force_residual_n=res_F,
-        max_moment_residual_nm=res_M,
+        max_force_residual_n=res[:, 0],
+        max_moment_residual_nm=res[:, 1],
     )

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..data import constants as K
-from ..vec import vec3
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,22 +45,23 @@ def solve(
     """Chaffin's model from the L5/S1 load (F, M: §1 convention, (n, 3)) and the hip-centre
     load's X moment (N·m); angles in degrees."""
     beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
-    zero = np.zeros_like(beta)
     sb, cb = np.sin(beta), np.cos(beta)
-    n_axis = vec3(zero, sb, cb)  # compression, up and forward
-    s_axis = vec3(zero, cb, -sb)  # anterior shear
+    # disc axes in the sagittal plane: compression n = (0, sin, cos) (up and forward),
+    # anterior shear s = (0, cos, -sin)
+    Fy, Fz, My, Mz = force_n[:, 1], force_n[:, 2], moment_nm[:, 1], moment_nm[:, 2]
     E = -moment_nm[:, 0]  # extension demand
-    theta = np.radians(hip_flexion)
 
     m_hip = np.maximum(0.0, -hip_moment_x_nm)
-    pressure = np.clip(
-        K.ABDOMINAL_COEFF_PA
-        * (K.ABDOMINAL_INTERCEPT - K.ABDOMINAL_HIP_SLOPE_PER_DEG * hip_flexion)
-        * m_hip**K.ABDOMINAL_EXPONENT,
-        0.0,
+    pressure = np.minimum(
+        np.maximum(
+            K.ABDOMINAL_COEFF_PA
+            * (K.ABDOMINAL_INTERCEPT - K.ABDOMINAL_HIP_SLOPE_PER_DEG * hip_flexion)
+            * m_hip**K.ABDOMINAL_EXPONENT,
+            0.0,
+        ),
         K.ABDOMINAL_PRESSURE_MAX_PA,
     )
-    arm_a = K.ABDOMINAL_ARM_BASE_M + K.ABDOMINAL_ARM_SLOPE_M * np.sin(theta)
+    arm_a = K.ABDOMINAL_ARM_BASE_M + K.ABDOMINAL_ARM_SLOPE_M * np.sin(np.radians(hip_flexion))
     extending = E >= 0
     # the abdominal moment never exceeds the demand; no abdominal force when E < 0
     f_a = np.where(
@@ -69,17 +69,17 @@ def solve(
     )
     f_m = np.where(extending, (E - f_a * arm_a) / K.ERECTOR_ARM_M, 0.0)
     f_r = np.where(extending, 0.0, -E / K.RECTUS_ARM_M)
-    compression = -np.einsum("ij,ij->i", force_n, n_axis) + f_m + f_r - f_a
+    compression = f_m + f_r - f_a - (Fy * sb + Fz * cb)
     return L5S1(
         compression_n=compression,
-        shear_anterior_n=np.einsum("ij,ij->i", force_n, s_axis),
+        shear_anterior_n=Fy * cb - Fz * sb,
         shear_lateral_n=force_n[:, 0].copy(),
         erector_force_n=f_m,
         rectus_force_n=f_r,
         abdominal_force_n=f_a,
         abdominal_pressure_pa=f_a / K.ABDOMINAL_AREA_M2,
         extension_moment_nm=E,
-        lateral_bending_moment_nm=np.einsum("ij,ij->i", moment_nm, s_axis),
-        twisting_moment_nm=np.einsum("ij,ij->i", moment_nm, n_axis),
+        lateral_bending_moment_nm=My * cb - Mz * sb,
+        twisting_moment_nm=My * sb + Mz * cb,
         disc_tilt_deg=np.degrees(beta),
     )
