@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -23,7 +22,7 @@ from .limits import VERDICTS, verdict_codes
 from .linkage import ANKLES, JOINTS
 from .lowback import chaffin, schultz
 from .model import Task, TrunkSize, check_range
-from .posture import WARNING_MESSAGES, WARNINGS, force_direction, warning_flags
+from .posture import LEFT, RIGHT, WARNING_MESSAGES, WARNINGS, limb_direction, warning_flags
 from .vec import cross, dot, norm
 
 SIDES = ("right", "left")
@@ -44,8 +43,7 @@ def _vec(a: Sequence[float]) -> list[float | None]:
     return [v if math.isfinite(v) else None for v in a]
 
 
-@dataclass(frozen=True, slots=True)
-class _Inputs:
+class _Inputs(NamedTuple):
     bodies: Bodies
     posture: linkage.PostureArrays
     hand_force_n: np.ndarray  # (n, 2 sides, 3)
@@ -61,7 +59,7 @@ _NO_LOAD = (0.0, 0.0, 0.0)
 
 
 def _numbers(t: Task) -> tuple[float, ...]:
-    """One task's numbers, in the columns _stack reads (the layout of _COLUMNS)."""
+    """One task's numbers, in the columns _stack reads (the slices below)."""
     p, loads, opts = t.posture, t.hand_loads, t.options
     tr, r, l = p.trunk, p.right, p.left  # noqa: E741
     hr, hl = loads.right, loads.left
@@ -70,19 +68,22 @@ def _numbers(t: Task) -> tuple[float, ...]:
     return (
         tr.flexion_deg, tr.lateral_bend_deg, tr.axial_rotation_deg,
         r.upper_arm.vertical_deg, r.forearm.vertical_deg,
-        l.upper_arm.vertical_deg, l.forearm.vertical_deg,
+        l.upper_arm.vertical_deg, l.forearm.vertical_deg, right[1], left[1],
         r.upper_arm.horizontal_deg, r.forearm.horizontal_deg,
-        l.upper_arm.horizontal_deg, l.forearm.horizontal_deg,
+        l.upper_arm.horizontal_deg, l.forearm.horizontal_deg, right[2], left[2],
         r.upper_leg_deg, r.lower_leg_deg, l.upper_leg_deg, l.lower_leg_deg,
-        *right, *left,
+        right[0], left[0],
         opts.intensity_cap_n_per_cm2, opts.limits.action_n, opts.limits.maximum_n,
         _FORCED_SHARE[opts.support],
     )  # fmt: skip
 
 
-# column slices of the matrix of _numbers
-_TRUNK, _ARM_V, _ARM_H, _LEG = slice(0, 3), slice(3, 7), slice(7, 11), slice(11, 15)
-_LOADS, _CAP, _ACTION, _MAXIMUM, _SHARE = slice(15, 21), 21, 22, 23, 24
+# Column slices of the matrix of _numbers. The arm segments (linkage.ARM_SEGMENTS) and
+# then the two hand loads share one direction formula (§3), so their vertical and
+# horizontal angles sit side by side and one call gives all six unit vectors.
+_TRUNK, _LIMB_V, _LIMB_H, _LEG = slice(0, 3), slice(3, 9), slice(9, 15), slice(15, 19)
+_LOAD_N, _CAP, _ACTION, _MAXIMUM, _SHARE = slice(19, 21), 21, 22, 23, 24
+_LIMB_SIDE = np.array([RIGHT, RIGHT, LEFT, LEFT, RIGHT, RIGHT])  # loads: a from +X on both
 
 
 def _stack(tasks: Sequence[Task]) -> _Inputs:
@@ -101,8 +102,7 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
         if idx:
             pct = np.array([tasks[i].subject.percentile for i in idx])
             stature[idx], mass[idx] = from_percentile(sex, pct)
-    loads = x[:, _LOADS].reshape(n, 2, 3)  # per side: magnitude, vertical, horizontal
-    hand = loads[:, :, :1] * force_direction(loads[:, :, 1], loads[:, :, 2])
+    directions = limb_direction(x[:, _LIMB_V], x[:, _LIMB_H], _LIMB_SIDE)  # (n, 6, 3)
     depth, width = schultz.reference_trunk(stature, mass)
     for i, t in enumerate(tasks):
         if t.options.trunk is not None:
@@ -110,12 +110,9 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
     return _Inputs(
         bodies=Bodies(stature, mass),
         posture=linkage.PostureArrays(
-            trunk_deg=x[:, _TRUNK],
-            arm_vertical_deg=x[:, _ARM_V],
-            arm_horizontal_deg=x[:, _ARM_H],
-            leg_deg=x[:, _LEG],
+            trunk_deg=x[:, _TRUNK], arm_dir=directions[:, :4], leg_deg=x[:, _LEG]
         ),
-        hand_force_n=hand,
+        hand_force_n=x[:, _LOAD_N, None] * directions[:, 4:],
         forced_share_right=x[:, _SHARE],
         depth_m=depth,
         width_m=width,
@@ -175,14 +172,16 @@ def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
     l_ax /= norm(l_ax)[:, None]
     frame = np.empty((len(tasks), 3, 3))  # (n, axes l a n, components)
     frame[:, 0], frame[:, 1], frame[:, 2] = l_ax, cross(n_ax, l_ax), n_ax
-    load = frame @ np.stack([F4, M4], axis=2)  # (n, axes, force / moment)
+    FM4 = np.empty((len(tasks), 3, 2))
+    FM4[:, :, 0], FM4[:, :, 1] = F4, M4
+    load = frame @ FM4  # (n, axes, force / moment)
 
     bw = bodies.body_weight_n
-    flags = warning_flags(post.trunk_deg, link.arm_dir, leg).tolist()
+    flags = warning_flags(post.trunk_deg, post.arm_dir, leg).tolist()
     l5_code = verdict_codes(l5.compression_n, inp.action_n, inp.maximum_n)
 
     # Plain Python lists once for the whole batch: indexing them is cheaper than numpy.
-    L = {name: getattr(l5, name).tolist() for name in l5.__dataclass_fields__}
+    L = {name: getattr(l5, name).tolist() for name in l5._fields}
     pos = link.points[:, : len(JOINTS)].tolist()
     frc, mom = st.force_n.tolist(), st.moment_nm.tolist()
     R = st.reaction_n.tolist()

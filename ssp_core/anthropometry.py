@@ -7,7 +7,8 @@ with the lower half's spread from P5 and the upper half's from P95.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from typing import NamedTuple
 
 import numpy as np
 from scipy.special import ndtri
@@ -28,19 +29,26 @@ def _split_normal(p50: float, p5: float, p95: float, z: np.ndarray) -> np.ndarra
     return p50 + z * spread
 
 
+def _quantiles(sex: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """(P50, P5, P95) of stature (m) and of the logarithm of mass (kg) for ``sex``."""
+    h, m = _POP["sexes"][sex]["stature_m"], _POP["sexes"][sex]["mass_kg"]
+    return (
+        (h["p50"], h["p5"], h["p95"]),
+        (math.log(m["p50"]), math.log(m["p5"]), math.log(m["p95"])),
+    )
+
+
+_QUANTILES = {sex: _quantiles(sex) for sex in _POP["sexes"]}
+
+
 def from_percentile(sex: str, percentile: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
     """(stature m, mass kg) of the ``percentile`` (1-99) ``sex`` of the population table."""
-    row = _POP["sexes"][sex]
     z = ndtri(np.asarray(percentile, dtype=float) / 100.0)
-    h = row["stature_m"]
-    m = row["mass_kg"]
-    stature = _split_normal(h["p50"], h["p5"], h["p95"], z)
-    mass = np.exp(_split_normal(np.log(m["p50"]), np.log(m["p5"]), np.log(m["p95"]), z))
-    return stature, mass
+    h, log_m = _QUANTILES[sex]
+    return _split_normal(*h, z), np.exp(_split_normal(*log_m, z))
 
 
-@dataclass(frozen=True, slots=True)
-class Bodies:
+class Bodies(NamedTuple):
     """A batch of subjects: stature (m), mass (kg), body weight (N), each of shape (n,)."""
 
     stature_m: np.ndarray

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from .data import constants as K
 
@@ -79,8 +79,7 @@ def contains(poly: Sequence[Point], p: Point, tol: float) -> bool:
     return signed_distance(poly, p) >= -tol
 
 
-@dataclass(frozen=True, slots=True)
-class Balance:
+class Balance(NamedTuple):
     status: str
     support_polygon_m: list[Point]
     stability_region_m: list[Point]

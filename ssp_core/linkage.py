@@ -10,13 +10,13 @@ which is what makes a single task cheap.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .anthropometry import DIMS, LINKS, Bodies
 from .data import constants as K
-from .posture import LEFT, RIGHT, leg_direction, limb_direction, trunk_axes
+from .posture import LEFT, RIGHT, leg_direction, trunk_axes
 from .vec import norm
 
 SIDES = ("right", "left")
@@ -47,7 +47,6 @@ ANKLES = pair(POINT["right_ankle"], POINT["left_ankle"])
 ARM_SEGMENTS = ("right_upper_arm", "right_forearm", "left_upper_arm", "left_forearm")
 #: leg angles in the columns of PostureArrays.leg_deg
 LEG_SEGMENTS = ("right_upper_leg", "right_lower_leg", "left_upper_leg", "left_lower_leg")
-_ARM_SIDE = np.array([RIGHT, RIGHT, LEFT, LEFT])
 
 #: segments with weight, in the order of Linkage.coms
 _LIMBS = ("hand_forearm", "upper_arm", "upper_leg", "lower_leg", "foot")
@@ -56,15 +55,13 @@ SEGMENTS = (*(f"{s}_{limb}" for s in SIDES for limb in _LIMBS), "trunk", "pelvis
 SEGMENT_LINKS = tuple(seg.split("_", 1)[1] if seg.startswith(SIDES) else seg for seg in SEGMENTS)
 
 
-@dataclass(frozen=True, slots=True)
-class PostureArrays:
-    """Posture angles of a batch (degrees): ``trunk_deg`` (n, 3) flexion, lateral bend,
-    axial rotation; ``arm_vertical_deg`` / ``arm_horizontal_deg`` (n, 4) in ARM_SEGMENTS
-    order; ``leg_deg`` (n, 4) in LEG_SEGMENTS order."""
+class PostureArrays(NamedTuple):
+    """The posture of a batch: ``trunk_deg`` (n, 3) flexion, lateral bend, axial rotation;
+    ``arm_dir`` (n, 4, 3) the arm segments' unit vectors (posture.limb_direction of their
+    angles) in ARM_SEGMENTS order; ``leg_deg`` (n, 4) in LEG_SEGMENTS order."""
 
     trunk_deg: np.ndarray
-    arm_vertical_deg: np.ndarray
-    arm_horizontal_deg: np.ndarray
+    arm_dir: np.ndarray
     leg_deg: np.ndarray
 
     @property
@@ -151,15 +148,13 @@ _FOOT_OFFSET = np.array(
 )
 
 
-@dataclass(frozen=True, slots=True)
-class Linkage:
+class Linkage(NamedTuple):
     """Joint points and centres of mass (global frame, origin of §1), plus the frames used."""
 
     points: np.ndarray  # (n, POINTS, 3)
     coms: np.ndarray  # (n, SEGMENTS, 3)
     trunk_axis: np.ndarray  # t, (n, 3)
     shoulder_line: np.ndarray  # l, (n, 3)
-    arm_dir: np.ndarray  # (n, ARM_SEGMENTS, 3) unit vectors
     pelvic_rotation_deg: np.ndarray  # rho, (n,)
 
     def point(self, name: str) -> np.ndarray:
@@ -189,8 +184,7 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
     along = DIMS["trunk_axis"] * t - LINKS["pelvis"]["length_per_stature"] * unit[:, 0]
     unit[:, _V["lumbar"]] = along / norm(along)[:, None]
     unit[:, _V["half_shoulders"]] = line
-    arm = limb_direction(p.arm_vertical_deg, p.arm_horizontal_deg, _ARM_SIDE)
-    unit[:, _V["right_upper_arm"] : _V["left_forearm"] + 1] = arm
+    unit[:, _V["right_upper_arm"] : _V["left_forearm"] + 1] = p.arm_dir
     unit[:, _V["half_hips"], 0] = 1.0
     unit[:, _V["right_upper_leg"] :] = leg_direction(p.leg_deg)
     unit *= (H[:, None] * _LENGTH_PER_STATURE)[:, :, None]
@@ -210,6 +204,5 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
         coms=coms,
         trunk_axis=t,
         shoulder_line=line,
-        arm_dir=arm,
         pelvic_rotation_deg=rho,
     )

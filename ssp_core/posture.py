@@ -35,16 +35,15 @@ def trunk_axes(
 def limb_direction(
     vertical_deg: np.ndarray, horizontal_deg: np.ndarray, side: float | np.ndarray
 ) -> np.ndarray:
-    """An arm segment's unit vector: right (cos e cos a, cos e sin a, sin e); left mirrors x."""
+    """An arm segment's unit vector: right (cos e cos a, cos e sin a, sin e); left mirrors x.
+
+    A hand load's direction is the same formula with ``side`` RIGHT for both hands (its
+    a is measured from +X on either side).
+    """
     e = np.radians(vertical_deg)
     a = np.radians(horizontal_deg)
     ce = np.cos(e)
     return vec3(side * ce * np.cos(a), ce * np.sin(a), np.sin(e))
-
-
-def force_direction(vertical_deg: np.ndarray, horizontal_deg: np.ndarray) -> np.ndarray:
-    """A hand load's unit vector, the same formula for both hands (a measured from +X)."""
-    return limb_direction(vertical_deg, horizontal_deg, RIGHT)
 
 
 def leg_direction(angle_deg: np.ndarray) -> np.ndarray:

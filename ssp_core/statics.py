@@ -11,7 +11,7 @@ every segment as a free body, from the reported joint loads.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -95,8 +95,7 @@ _COP_SIGN = np.array([1.0, -1.0])
 WEIGHT_FRACTION = np.array([LINKS[link]["weight_per_body_weight"] for link in SEGMENT_LINKS])
 
 
-@dataclass(frozen=True, slots=True)
-class Statics:
+class Statics(NamedTuple):
     force_n: np.ndarray  # (n, joints, 3), order JOINTS
     moment_nm: np.ndarray  # (n, joints, 3), about each joint
     reaction_n: np.ndarray  # total ground reaction (n, 3)

@@ -8,15 +8,14 @@ tilted 40 deg plus the pelvic rotation from the horizontal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from ..data import constants as K
 
 
-@dataclass(frozen=True, slots=True)
-class L5S1:
+class L5S1(NamedTuple):
     compression_n: np.ndarray
     shear_anterior_n: np.ndarray
     shear_lateral_n: np.ndarray

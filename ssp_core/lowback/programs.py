@@ -10,8 +10,7 @@ one small matrix-vector product plus the bare Clarabel solve.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import clarabel
 import cvxpy as cp
@@ -27,8 +26,7 @@ MAX_ITERATIONS = 100
 TIME_LIMIT_S = 1.0
 
 
-@dataclass(frozen=True, slots=True)
-class Solution:
+class Solution(NamedTuple):
     """A solver's answer: ``status`` is Clarabel's status name, ``x`` the primal point."""
 
     status: str

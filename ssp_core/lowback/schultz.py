@@ -22,7 +22,7 @@ ratio D/W and the programs can be compiled once.
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import cvxpy as cp
 import numpy as np
@@ -76,6 +76,9 @@ _ARM_W = _G0 / AREA_FRACTION
 _ARM_D = _G1 / AREA_FRACTION
 # Compression per unit intensity, per (D W 10⁴): C = R_n + D W 10⁴ * c @ u.
 _C = AREA_FRACTION * -DIRECTION[:, 2]
+# Muscle forces F (N) -> their resultant (l, a, n), and their moment about L4/L5 split as
+# (per metre of W, per metre of D): one product gives the report's three sums.
+_REPORT = np.vstack([DIRECTION.T, _ARM_W, _ARM_D])
 
 
 def reference_trunk(stature_m: np.ndarray, mass_kg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -194,7 +197,7 @@ def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
         _, _, x, info = dgesv(E.T @ E, E.T @ r)
     # consistent means to rounding: a looser test would accept a moment imbalance that
     # the equilibrium audit (1e-9 BW H) can see for light subjects under heavy loads
-    tol = 1e-12 * max(np.abs(r).max(), 1e-3)
+    tol = 1e-12 * max(*map(abs, r.tolist()), 1e-3)  # (Python floats: r has 3 entries)
     if info != 0 or np.abs(E @ x - r).max() > tol:
         x = np.linalg.lstsq(E, r, rcond=None)[0]
         if np.abs(E @ x - r).max() > tol:
@@ -202,8 +205,7 @@ def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
     return x
 
 
-@dataclass(frozen=True, slots=True)
-class Distribution:
+class Distribution(NamedTuple):
     """One L4/L5 solution: muscle forces (N, order of MUSCLE_NAMES), disc loads (N)."""
 
     status: str
@@ -231,20 +233,19 @@ def _report(
     exceeds: bool,
     status: str,
 ) -> Distribution:
-    area_cm2 = AREA_FRACTION * depth_m * width_m * K.CM2_PER_M2
-    F = area_cm2 * u
-    F = np.where(np.abs(F) < K.ZERO_FORCE_N, 0.0, F)
-    pull = DIRECTION.T @ F  # resultant muscle force on the upper body, (l, a, n)
-    # Disc forces on the upper body: S_l l + S_a a + C n = R - pull.
-    S_l, S_a, C = R - pull
-    moment = (width_m * _ARM_W + depth_m * _ARM_D) @ F
+    F = (AREA_FRACTION * (depth_m * width_m * K.CM2_PER_M2)) * u
+    F[np.abs(F) < K.ZERO_FORCE_N] = 0.0
+    sums = _REPORT @ F
+    # Disc forces on the upper body: S_l l + S_a a + C n = R - (muscles' resultant).
+    S_l, S_a, C = (R - sums[:3]).tolist()
+    moment = width_m * sums[3:6] + depth_m * sums[6:]
     return Distribution(
         status=status,
         muscles_n=F,
-        compression_n=float(C),
-        shear_anterior_n=float(-S_a),
-        shear_lateral_n=float(-S_l),
-        intensity_n_per_cm2=float(np.max(u)) if u.size else 0.0,
+        compression_n=C,
+        shear_anterior_n=-S_a,
+        shear_lateral_n=-S_l,
+        intensity_n_per_cm2=float(u.max()),
         exceeds_capacity=exceeds,
         max_force_residual_n=0.0,  # the disc forces are defined by the force balance
         max_moment_residual_nm=float(np.abs(moment - M).max()),
@@ -272,27 +273,31 @@ def distribute(
         M = -np.asarray(load_moment_nm, dtype=float)
         rho = depth_m / width_m
         scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
-        m = M / (scale_c * width_m)
         G = _balance_rows(rho)
         cap = intensity_cap_n_per_cm2
+        # the parameter vector (rho, m, sigma, kappa); each program reads its first part
+        p = np.empty(6)
+        p[0] = rho
+        m = p[1:4]
+        np.divide(M, scale_c * width_m, out=m)
 
-        first = progs.min_sigma.solve(np.array([rho, *m]))
+        first = progs.min_sigma.solve(p[:4])
         if not first.ok:
             return _failed(first.status, False), _failed(first.status, False)
         sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
         exceeds = sigma_star > cap
         sigma_mi = sigma_star + K.DOUBLE_LP_SLACK * max(sigma_star, 1.0)
         sigma_mc = sigma_mi if exceeds else cap
+        R_n = float(R[2])
 
         def solve_at(sigma: float) -> Distribution:
-            lp = progs.min_c.solve(np.array([rho, *m, sigma]))
+            p[4] = sigma
+            lp = progs.min_c.solve(p[:5])
             if not lp.ok:
                 return _failed(lp.status, exceeds)
-            c_star = R[2] + scale_c * float(_C @ lp.x)
-            kappa = (
-                float(_C @ lp.x) + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
-            )
-            p = np.array([rho, *m, sigma, kappa])
+            cu = float(_C @ lp.x)
+            c_star = R_n + scale_c * cu
+            p[5] = cu + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
             qp = progs.unique.solve(p)
             if not qp.ok:
                 return _failed(qp.status, exceeds)
