@@ -11,8 +11,10 @@ worker so that each pool has loaded what a batch needs), then measures:
 
 1. ``POST /v1/analyses`` with the FLOOR_LIFT body, driven by ``wrk`` (Debian's package;
    ``apt-get install -y wrk``) with ``bench/post.lua``: one connection for
-   ``--duration`` s (median and p99 latency), then 32 connections on 2 threads for twice
-   that (requests/s, p99 against the median, non-2xx responses and socket errors);
+   ``--duration`` s (median and p99 latency); ``GET /livez`` the same way, the floor
+   of the machine and the HTTP stack with no computation; then 32 connections on 2
+   threads for twice that (requests/s, p99 against the median, non-2xx responses and
+   socket errors);
 2. ``POST /v1/analyses:batch`` with ``--batch-items`` random valid tasks through httpx,
    end to end (the whole response read), full results and with ``?fields=``; the peak
    resident memory (VmHWM) of the worker that served it and of its batch processes.
@@ -477,9 +479,9 @@ def percentile(hist: dict[int, int], p: float) -> float:
 
 
 def run_wrk(
-    url: str, body_file: Path, threads: int, connections: int, duration_s: float
+    url: str, body_file: Path | None, threads: int, connections: int, duration_s: float
 ) -> dict[str, float]:
-    """wrk's figures, from post.lua's done() (latencies in µs)."""
+    """wrk's figures, from post.lua's done() (latencies in µs); GET when no body file."""
     cmd = [
         find_wrk(),
         f"-t{threads}",
@@ -490,8 +492,7 @@ def run_wrk(
         "-s",
         str(LUA),
         url,
-        "--",
-        str(body_file),
+        *(["--", str(body_file)] if body_file is not None else []),
     ]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=duration_s + 60, check=False)
     figures: dict[str, Any] = {}
@@ -709,6 +710,8 @@ def main(argv: list[str] | None = None) -> int:
         with CpuWatch(pgid) as w1:
             one = run_wrk(url, body_file, threads=1, connections=1, duration_s=duration)
         h1 = latency_buckets(server)
+        log(f"1 connection to /livez, {duration:g} s (the floor: no computation)")
+        floor = run_wrk(f"{server.base}/livez", None, threads=1, connections=1, duration_s=duration)
         log(f"32 connections, {2 * duration:g} s")
         with CpuWatch(pgid) as w32:
             many = run_wrk(url, body_file, threads=2, connections=32, duration_s=2 * duration)
@@ -721,6 +724,7 @@ def main(argv: list[str] | None = None) -> int:
         pruned = run_batch(server, batch_body, n_items, FIELDS)
         figures.update(
             single=one,
+            livez=floor,
             concurrent=many,
             other_cores={"single": w1.other_cores, "concurrent": w32.other_cores},
             jitter={"lost_share": jitter[0], "max_stall_s": jitter[1], "stalls": jitter[2]},
@@ -737,7 +741,7 @@ def main(argv: list[str] | None = None) -> int:
 
     batch_target = 8.0 * n_items / 10_000
     ratio = many["latency_p99_us"] / many["latency_p50_us"]
-    errors = many["non2xx"] + many["socket_errors"] + one["non2xx"] + one["socket_errors"]
+    errors = sum(f["non2xx"] + f["socket_errors"] for f in (one, floor, many))
     pct = "/".join(f"{one[f'latency_p{p}_us'] * ms:.2f}" for p in (75, 90, 99.9))
     rows = [
         row("1 conn: median latency (ms)", one["latency_p50_us"] * ms, ".2f", "≤", 3),
@@ -749,6 +753,11 @@ def main(argv: list[str] | None = None) -> int:
             "/".join(f"{share_slower(h0, h1, le) * 100:.2f}%" for le in (0.005, 0.01, 0.025)),
         ),
         row("1 conn: requests/s", one["rps"], ".0f"),
+        Row(
+            "1 conn GET /livez (floor): median/p99 (ms)",
+            f"{floor['latency_p50_us'] * ms:.2f}/{floor['latency_p99_us'] * ms:.2f}",
+        ),
+        Row("1 conn GET /livez: per request p50/p90/p99/p99.9 (ms)", raw_pct(floor)),
         row("32 conn: requests/s", many["rps"], ".0f", "≥", 700),
         row("32 conn: median latency (ms)", many["latency_p50_us"] * ms, ".1f"),
         row("32 conn: p99 latency (ms)", many["latency_p99_us"] * ms, ".1f"),

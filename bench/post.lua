@@ -1,4 +1,4 @@
--- wrk script for bench/http.py: POST one JSON body (read from the file named by the
+-- wrk script for bench/http.py: POST one JSON body (or, without a file, GET) (read from the file named by the
 -- script's first argument, `wrk ... -s post.lua URL -- BODY.json`) to the URL's path on
 -- every request, count the responses that are not 2xx, and print the run's figures as
 -- machine-readable lines from done(): "ssp KEY VALUE" (latencies in microseconds) and the
@@ -11,12 +11,15 @@ function setup(thread)
 end
 
 function init(args)
-  local f = assert(io.open(args[1], "rb"))
-  local body = f:read("*a")
-  f:close()
-  wrk.method = "POST"
-  wrk.body = body
-  wrk.headers["Content-Type"] = "application/json"
+  -- no body file: GET the URL (bench/http.py's floor run against /livez)
+  if args[1] ~= nil then
+    local f = assert(io.open(args[1], "rb"))
+    local body = f:read("*a")
+    f:close()
+    wrk.method = "POST"
+    wrk.body = body
+    wrk.headers["Content-Type"] = "application/json"
+  end
   responses = 0
   non2xx = 0
 end
