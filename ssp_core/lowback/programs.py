@@ -146,7 +146,8 @@ class CompiledProgram:
         self._solver = clarabel.DefaultSolver(
             self.P, self.q, self._matrix(self._A_values(p0)), self.rhs(p0), cones, _settings()
         )
-        self._last_A = p0[self._A_params].tobytes()
+        self._A_index = self._A_params.tolist()
+        self._last_A = [p0.tolist()[k] for k in self._A_index]
         #: when a list, every solve appends its parameter vector (benchmarks replay them)
         self.trace: list[np.ndarray] | None = None
 
@@ -164,10 +165,12 @@ class CompiledProgram:
     # -- solving -----------------------------------------------------------------------------
     def solve(self, p: np.ndarray) -> Solution:
         """Solve at parameter vector ``p`` (order of the constructor's ``parameters``)."""
-        b = self._b_base + self._b_coef @ p
+        b = self._b_coef @ p
+        b += self._b_base
         # A changes only with the parameters it depends on (here the trunk's D / W), so it
         # is sent to the solver only when those change.
-        key = p[self._A_params].tobytes()
+        values = p.tolist()
+        key = [values[k] for k in self._A_index]
         if key != self._last_A:
             self._solver.update(A=self._A_values(p), b=b)
             self._last_A = key

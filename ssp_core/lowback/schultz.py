@@ -169,16 +169,28 @@ def _finish(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float) -> np.nda
     (1e-6 relative). None if the change would leave the bounds.
     """
     band = 1e-6 * max(sigma, 1.0)
-    x = np.where(u <= band, 0.0, np.where(u >= sigma - band, sigma, u))
-    free = (x > 0.0) & (x < sigma)
+    top = sigma - band
+    # (ten values: a loop over Python floats costs less than the array operations)
+    clean = u.tolist()
+    free = []
+    for i, v in enumerate(clean):
+        if v <= band:
+            clean[i] = 0.0
+        elif v >= top:
+            clean[i] = sigma
+        else:
+            free.append(i)
+    x = np.array(clean)
     residual = m - G @ x
-    if not free.any():
-        return x if np.abs(residual).max() <= 1e-12 * max(np.abs(m).max(), 1e-3) else None
+    if not free:
+        scale = max(*map(abs, m.tolist()), 1e-3)
+        return x if max(map(abs, residual.tolist())) <= 1e-12 * scale else None
     step = _least_norm(G[:, free], residual)
     if step is None:
         return None
     x[free] += step
-    return x if x.min() >= 0.0 and x.max() <= sigma else None
+    done = x.tolist()
+    return x if min(done) >= 0.0 and max(done) <= sigma else None
 
 
 def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
@@ -198,9 +210,9 @@ def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
     # consistent means to rounding: a looser test would accept a moment imbalance that
     # the equilibrium audit (1e-9 BW H) can see for light subjects under heavy loads
     tol = 1e-12 * max(*map(abs, r.tolist()), 1e-3)  # (Python floats: r has 3 entries)
-    if info != 0 or np.abs(E @ x - r).max() > tol:
+    if info != 0 or max(map(abs, (E @ x - r).tolist())) > tol:
         x = np.linalg.lstsq(E, r, rcond=None)[0]
-        if np.abs(E @ x - r).max() > tol:
+        if max(map(abs, (E @ x - r).tolist())) > tol:
             return None
     return x
 
