@@ -17,26 +17,25 @@ Point = tuple[float, float]
 STATUSES = ("acceptable", "critical", "unacceptable")
 
 
-def _cross(o: Point, a: Point, b: Point) -> float:
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-
 def convex_hull(points: Sequence[Point], eps: float = 1e-12) -> list[Point]:
     """Counter-clockwise convex hull (Andrew's monotone chain), collinear points dropped."""
     pts = sorted(set(points))
     if len(pts) <= 2:
         return list(pts)
-    lower: list[Point] = []
-    for p in pts:
-        while len(lower) >= 2 and _cross(lower[-2], lower[-1], p) <= eps:
-            lower.pop()
-        lower.append(p)
-    upper: list[Point] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and _cross(upper[-2], upper[-1], p) <= eps:
-            upper.pop()
-        upper.append(p)
-    return lower[:-1] + upper[:-1]
+
+    def chain(seq: Sequence[Point]) -> list[Point]:
+        out: list[Point] = []
+        for p in seq:
+            # pop while the last two and p do not turn left (the cross product, inlined)
+            while len(out) >= 2:
+                (ox, oy), (ax, ay) = out[-2], out[-1]
+                if (ax - ox) * (p[1] - oy) - (ay - oy) * (p[0] - ox) > eps:
+                    break
+                out.pop()
+            out.append(p)
+        return out
+
+    return chain(pts)[:-1] + chain(pts[::-1])[:-1]
 
 
 def area_centroid(poly: Sequence[Point]) -> Point:
@@ -62,15 +61,19 @@ def signed_distance(poly: Sequence[Point], p: Point) -> float:
     """Distance from ``p`` to the boundary of the convex CCW polygon, positive inside."""
     best = math.inf
     inside = True
-    for i, a in enumerate(poly):
-        b = poly[(i + 1) % len(poly)]
-        ex, ey = b[0] - a[0], b[1] - a[1]
-        px, py = p[0] - a[0], p[1] - a[1]
-        length2 = ex * ex + ey * ey
-        t = min(1.0, max(0.0, (px * ex + py * ey) / length2))
-        best = min(best, math.hypot(px - t * ex, py - t * ey))
+    x, y = p[0], p[1]
+    ax, ay = poly[-1]
+    for bx, by in poly:  # each edge (a, b), the closing one first
+        ex, ey = bx - ax, by - ay
+        px, py = x - ax, y - ay
+        t = (px * ex + py * ey) / (ex * ex + ey * ey)
+        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+        d = math.hypot(px - t * ex, py - t * ey)
+        if d < best:
+            best = d
         if ex * py - ey * px < 0.0:
             inside = False
+        ax, ay = bx, by
     return best if inside else -best
 
 
