@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from collections.abc import Callable, Coroutine
 from email.message import Message
@@ -80,6 +81,24 @@ def parse_json(body: bytes) -> Any:
         ) from None
 
 
+@functools.lru_cache(maxsize=256)
+def _json_charset(value: str) -> str | None:
+    """For a Content-Type value: "" if it declares JSON in UTF-8, the charset if it
+    declares JSON in another, None if it is not JSON. (Parsed once per distinct value:
+    email's parser costs more than the rest of the check.)"""
+    message = Message()
+    message["content-type"] = value
+    subtype = message.get_content_subtype()
+    if message.get_content_maintype() != "application" or not (
+        subtype == "json" or subtype.endswith("+json")
+    ):
+        return None
+    charset = message.get_param("charset")
+    if charset is None or str(charset).lower() in ("utf-8", "utf8"):
+        return ""
+    return str(charset)
+
+
 def check_content_type(request: Request) -> None:
     """415 unless the body is declared JSON (``application/json`` or ``…+json``) in UTF-8."""
     value = request.headers.get("content-type")
@@ -91,21 +110,15 @@ def check_content_type(request: Request) -> None:
     ):
         return  # no body at all: validation says the body is required
     accepted = "application/json (UTF-8)"
-    if value is not None:
-        message = Message()
-        message["content-type"] = value
-        subtype = message.get_content_subtype()
-        charset = message.get_param("charset")
-        if message.get_content_maintype() == "application" and (
-            subtype == "json" or subtype.endswith("+json")
-        ):
-            if charset is None or str(charset).lower() in ("utf-8", "utf8"):
-                return
-            raise ProblemError(
-                UNSUPPORTED_MEDIA_TYPE,
-                f"JSON must be UTF-8, not charset={charset}",
-                [field_error("", f"charset {charset} is not accepted", accepted)],
-            )
+    charset = None if value is None else _json_charset(value)
+    if charset == "":
+        return
+    if charset is not None:
+        raise ProblemError(
+            UNSUPPORTED_MEDIA_TYPE,
+            f"JSON must be UTF-8, not charset={charset}",
+            [field_error("", f"charset {charset} is not accepted", accepted)],
+        )
     raise ProblemError(
         UNSUPPORTED_MEDIA_TYPE,
         f"the body must be JSON; got Content-Type {value or '(none)'}",
