@@ -22,7 +22,15 @@ from .limits import VERDICTS, verdict_codes
 from .linkage import ANKLES, JOINTS
 from .lowback import chaffin, schultz
 from .model import Task, TrunkSize, check_range
-from .posture import LEFT, RIGHT, WARNING_MESSAGES, WARNINGS, limb_direction, warning_flags
+from .posture import (
+    LEFT,
+    RIGHT,
+    WARNING_MESSAGES,
+    WARNINGS,
+    leg_direction,
+    limb_direction,
+    warning_flags,
+)
 from .vec import cross, dot, norm
 
 SIDES = ("right", "left")
@@ -82,6 +90,7 @@ def _numbers(t: Task) -> tuple[float, ...]:
 # then the two hand loads share one direction formula (§3), so their vertical and
 # horizontal angles sit side by side and one call gives all six unit vectors.
 _TRUNK, _LIMB_V, _LIMB_H, _LEG = slice(0, 3), slice(3, 9), slice(9, 15), slice(15, 19)
+_ANGLES = slice(0, 19)
 _LOAD_N, _CAP, _ACTION, _MAXIMUM, _SHARE = slice(19, 21), 21, 22, 23, 24
 _LIMB_SIDE = np.array([RIGHT, RIGHT, LEFT, LEFT, RIGHT, RIGHT])  # loads: a from +X on both
 
@@ -102,7 +111,12 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
         if idx:
             pct = np.array([tasks[i].subject.percentile for i in idx])
             stature[idx], mass[idx] = from_percentile(sex, pct)
-    directions = limb_direction(x[:, _LIMB_V], x[:, _LIMB_H], _LIMB_SIDE)  # (n, 6, 3)
+    # every posture and load angle through one sin and one cos
+    rad = np.radians(x[:, _ANGLES])
+    sin, cos = np.sin(rad), np.cos(rad)
+    directions = limb_direction(  # (n, 6, 3)
+        sin[:, _LIMB_V], cos[:, _LIMB_V], sin[:, _LIMB_H], cos[:, _LIMB_H], _LIMB_SIDE
+    )
     depth, width = schultz.reference_trunk(stature, mass)
     for i, t in enumerate(tasks):
         if t.options.trunk is not None:
@@ -110,7 +124,12 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
     return _Inputs(
         bodies=Bodies(stature, mass),
         posture=linkage.PostureArrays(
-            trunk_deg=x[:, _TRUNK], arm_dir=directions[:, :4], leg_deg=x[:, _LEG]
+            trunk_deg=x[:, _TRUNK],
+            trunk_sin=sin[:, _TRUNK],
+            trunk_cos=cos[:, _TRUNK],
+            arm_dir=directions[:, :4],
+            leg_deg=x[:, _LEG],
+            leg_dir=leg_direction(sin[:, _LEG], cos[:, _LEG]),
         ),
         hand_force_n=x[:, _LOAD_N, None] * directions[:, 4:],
         forced_share_right=x[:, _SHARE],

@@ -16,7 +16,7 @@ import numpy as np
 
 from .anthropometry import DIMS, LINKS, Bodies
 from .data import constants as K
-from .posture import LEFT, RIGHT, leg_direction, trunk_axes
+from .posture import LEFT, RIGHT, trunk_axes
 from .vec import norm
 
 SIDES = ("right", "left")
@@ -56,13 +56,17 @@ SEGMENT_LINKS = tuple(seg.split("_", 1)[1] if seg.startswith(SIDES) else seg for
 
 
 class PostureArrays(NamedTuple):
-    """The posture of a batch: ``trunk_deg`` (n, 3) flexion, lateral bend, axial rotation;
-    ``arm_dir`` (n, 4, 3) the arm segments' unit vectors (posture.limb_direction of their
-    angles) in ARM_SEGMENTS order; ``leg_deg`` (n, 4) in LEG_SEGMENTS order."""
+    """The posture of a batch: ``trunk_deg`` (n, 3) flexion, lateral bend, axial rotation,
+    with their sines and cosines; ``arm_dir`` (n, 4, 3) the arm segments' unit vectors
+    (posture.limb_direction) in ARM_SEGMENTS order; ``leg_deg`` (n, 4) in LEG_SEGMENTS
+    order and ``leg_dir`` (n, 4, 3) their unit vectors (posture.leg_direction)."""
 
     trunk_deg: np.ndarray
+    trunk_sin: np.ndarray
+    trunk_cos: np.ndarray
     arm_dir: np.ndarray
     leg_deg: np.ndarray
+    leg_dir: np.ndarray
 
     @property
     def flexion_deg(self) -> np.ndarray:
@@ -171,9 +175,8 @@ def pelvic_rotation_deg(flexion_deg: np.ndarray) -> np.ndarray:
 def build(bodies: Bodies, p: PostureArrays) -> Linkage:
     n = bodies.stature_m.shape[0]
     H = bodies.stature_m
-    trunk = p.trunk_deg
-    t, line = trunk_axes(trunk[:, 0], trunk[:, 1], trunk[:, 2])
-    rho = pelvic_rotation_deg(trunk[:, 0])
+    t, line = trunk_axes(p.trunk_sin, p.trunk_cos)
+    rho = pelvic_rotation_deg(p.flexion_deg)
     rr = np.radians(rho)
 
     unit = np.zeros((n, len(_VECTORS), 3))
@@ -186,7 +189,7 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
     unit[:, _V["half_shoulders"]] = line
     unit[:, _V["right_upper_arm"] : _V["left_forearm"] + 1] = p.arm_dir
     unit[:, _V["half_hips"], 0] = 1.0
-    unit[:, _V["right_upper_leg"] :] = leg_direction(p.leg_deg)
+    unit[:, _V["right_upper_leg"] :] = p.leg_dir
     unit *= (H[:, None] * _LENGTH_PER_STATURE)[:, :, None]
     pts = INCIDENCE @ unit  # (n, points, 3)
 

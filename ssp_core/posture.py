@@ -1,7 +1,8 @@
 """MODEL.md §3: the Michigan posture angles as unit vectors, and the posture warnings.
 
-All functions take arrays of angles in degrees of shape (n,) and return arrays of
-shape (n, 3) in the global frame (+X right, +Y forward, +Z up).
+The directions take the sines and cosines of their angles (a batch's angles go through
+one ``sin`` and one ``cos`` together) and return arrays of shape (..., 3) in the global
+frame (+X right, +Y forward, +Z up); the warnings take the angles in degrees.
 """
 
 from __future__ import annotations
@@ -14,42 +15,40 @@ from .vec import vec3
 RIGHT, LEFT = 1.0, -1.0
 
 
-def trunk_axes(
-    flexion_deg: np.ndarray, bend_deg: np.ndarray, rotation_deg: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
+def trunk_axes(sin: np.ndarray, cos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(t, l): the trunk axis (hip centre -> shoulder centre) and the shoulder line (to the right).
 
-    t = (sin b, cos b cos f, cos b sin f); l0 = X minus its t component, normalised,
-    which is (cos b, -sin b cos f, -sin b sin f) (|X - (X.t) t| = cos b >= 0.5 within
-    the limits); t x l0 = (0, sin f, -cos f); and l = cos r l0 + sin r (t x l0).
+    ``sin`` and ``cos`` hold the sines and cosines of flexion f, lateral bend b and axial
+    rotation r, shape (n, 3). t = (sin b, cos b cos f, cos b sin f); l0 = X minus its t
+    component, normalised, which is (cos b, -sin b cos f, -sin b sin f) (|X - (X.t) t| =
+    cos b >= 0.5 within the limits); t x l0 = (0, sin f, -cos f); l = cos r l0 + sin r (t x l0).
     """
-    f = np.radians(flexion_deg)
-    b = np.radians(bend_deg)
-    r = np.radians(rotation_deg)
-    sf, cf, sb, cb, sr, cr = np.sin(f), np.cos(f), np.sin(b), np.cos(b), np.sin(r), np.cos(r)
+    sf, sb, sr = sin[:, 0], sin[:, 1], sin[:, 2]
+    cf, cb, cr = cos[:, 0], cos[:, 1], cos[:, 2]
     t = vec3(sb, cb * cf, cb * sf)
     shoulder_line = vec3(cr * cb, sr * sf - cr * sb * cf, -(cr * sb * sf + sr * cf))
     return t, shoulder_line
 
 
 def limb_direction(
-    vertical_deg: np.ndarray, horizontal_deg: np.ndarray, side: float | np.ndarray
+    sin_e: np.ndarray,
+    cos_e: np.ndarray,
+    sin_a: np.ndarray,
+    cos_a: np.ndarray,
+    side: float | np.ndarray,
 ) -> np.ndarray:
-    """An arm segment's unit vector: right (cos e cos a, cos e sin a, sin e); left mirrors x.
+    """An arm segment's unit vector from the sines and cosines of its vertical angle e and
+    horizontal angle a: right (cos e cos a, cos e sin a, sin e); left mirrors x.
 
     A hand load's direction is the same formula with ``side`` RIGHT for both hands (its
     a is measured from +X on either side).
     """
-    e = np.radians(vertical_deg)
-    a = np.radians(horizontal_deg)
-    ce = np.cos(e)
-    return vec3(side * ce * np.cos(a), ce * np.sin(a), np.sin(e))
+    return vec3(side * cos_e * cos_a, cos_e * sin_a, sin_e)
 
 
-def leg_direction(angle_deg: np.ndarray) -> np.ndarray:
+def leg_direction(sin: np.ndarray, cos: np.ndarray) -> np.ndarray:
     """u(alpha) = (0, cos alpha, sin alpha): distal -> proximal, seen from the right."""
-    a = np.radians(angle_deg)
-    return vec3(0.0, np.cos(a), np.sin(a))
+    return vec3(0.0, cos, sin)
 
 
 WARNING_MESSAGES = {
