@@ -14,7 +14,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import balance as balance_mod
-from . import linkage, statics
+from . import gcpause, linkage, statics
 from .anthropometry import Bodies, from_percentile, population_table
 from .data import constants as K
 from .errors import InvalidInput
@@ -34,6 +34,9 @@ from .posture import (
 from .vec import cross, dot, norm
 
 SIDES = ("right", "left")
+# Tasks vectorised together. Larger chunks gain nothing per task and their arrays leave
+# the caches: 10 000 tasks took 553 µs a task in one chunk, 489 µs in chunks of 256.
+CHUNK = 256
 # the right foot's share of the ground reaction for each support (NaN: from the COP)
 _FORCED_SHARE = {"both": math.nan, "right": 1.0, "left": 0.0}
 # each warning as reported (code, message, field), in the columns of warning_flags
@@ -165,6 +168,16 @@ def _lift_off_error(bw: float, rz: float) -> InvalidInput:
 
 def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
     """Analyse ``tasks``; each item is its analysis (a JSON-ready dict) or its InvalidInput."""
+    if len(tasks) <= 1:
+        return _analyze_many(tasks)
+    out: list[dict[str, Any] | InvalidInput] = []
+    with gcpause.paused():  # the results hold no cycles (see gcpause)
+        for start in range(0, len(tasks), CHUNK):
+            out.extend(_analyze_many(tasks[start : start + CHUNK]))
+    return out
+
+
+def _analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
     if not tasks:
         return []
     inp = _stack(tasks)

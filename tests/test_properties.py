@@ -266,8 +266,22 @@ def test_l5s1_compression_grows_with_a_downward_load_in_front(
     )
 
 
+def _reaching_forward(task: dict[str, Any], horizontal: float, flexion: float) -> dict[str, Any]:
+    """``task`` with both arms' segments at ``horizontal`` deg and the trunk at ``flexion``:
+    most such tasks meet the premises below, which drawing the whole domain left to chance
+    (hypothesis's filter health check failed now and then)."""
+    for side in ("right", "left"):
+        for seg in ("upper_arm", "forearm"):
+            task["posture"][side][seg] = dict(task["posture"][side][seg], horizontal_deg=horizontal)
+    task["posture"]["trunk"]["flexion_deg"] = flexion
+    return task
+
+
 @PROPS
-@given(task=symmetric_tasks, added=st.floats(1, 500))
+@given(
+    task=st.builds(_reaching_forward, symmetric_tasks, st.floats(45, 135), st.floats(30, 150)),
+    added=st.floats(1, 500),
+)
 def test_l4l5_compression_grows_with_symmetric_loads_in_front(
     path: str, task: dict[str, Any], added: float
 ) -> None:
