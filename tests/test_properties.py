@@ -14,7 +14,8 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from ssp_core import InvalidInput, Task, analyze_many
+from bench import tasks as bench_tasks
+from ssp_core import InvalidInput, Task, analysis, analyze_many
 from ssp_core.lowback.schultz import MUSCLE_NAMES
 
 from . import support as S
@@ -337,11 +338,7 @@ def test_neutral_standing_without_load(path: str, sex: str, percentile: float) -
 
 
 # --- batch and single agree --------------------------------------------------
-@settings(max_examples=25, deadline=None)
-@given(batch=st.lists(S.tasks, min_size=1, max_size=6))
-def test_batch_and_single_agree(batch: list[dict[str, Any]]) -> None:
-    together = run("batch", batch)
-    alone = run("single", batch)
+def _assert_agree(together: list[Any], alone: list[Any]) -> None:
     for a, b in zip(together, alone, strict=True):
         assert isinstance(a, InvalidInput) == isinstance(b, InvalidInput)
         if isinstance(a, InvalidInput):
@@ -361,3 +358,15 @@ def test_batch_and_single_agree(batch: list[dict[str, Any]]) -> None:
                     assert abs(x - y) <= 1e-12 * max(abs(x), abs(y), 1.0), (k, va, vb)
             else:
                 assert va == vb, k
+
+
+@settings(max_examples=25, deadline=None)
+@given(batch=st.lists(S.tasks, min_size=1, max_size=6))
+def test_batch_and_single_agree(batch: list[dict[str, Any]]) -> None:
+    _assert_agree(run("batch", batch), run("single", batch))
+
+
+def test_a_batch_over_several_chunks_agrees_with_single_analyses() -> None:
+    """analyze_many vectorises in chunks of analysis.CHUNK tasks: across their seams too."""
+    tasks = bench_tasks.random_valid_tasks(analysis.CHUNK + 45)
+    _assert_agree(run("batch", tasks), run("single", tasks))

@@ -1,0 +1,64 @@
+"""ssp_core.gcpause: the collector is off inside, restored after, however the block ends."""
+
+from __future__ import annotations
+
+import gc
+import threading
+
+import pytest
+
+from ssp_core import Task, analyze_many, gcpause
+from tests import support as S
+
+
+@pytest.fixture
+def collector_on():
+    was = gc.isenabled()
+    gc.enable()
+    yield
+    if not was:
+        gc.disable()
+
+
+def test_off_inside_and_on_after_even_on_an_error(collector_on) -> None:
+    with pytest.raises(RuntimeError), gcpause.paused():
+        assert not gc.isenabled()
+        raise RuntimeError
+    assert gc.isenabled()
+
+
+def test_nested_and_overlapping_pauses_restore_only_at_the_last_exit(collector_on) -> None:
+    entered, leave = threading.Event(), threading.Event()
+
+    def other() -> None:
+        with gcpause.paused():
+            entered.set()
+            leave.wait(5)
+
+    t = threading.Thread(target=other)
+    with gcpause.paused():
+        t.start()
+        entered.wait(5)
+        with gcpause.paused():
+            pass
+        assert not gc.isenabled()  # the inner exit does not switch it back on
+    assert not gc.isenabled()  # the other thread is still inside
+    leave.set()
+    t.join(5)
+    assert gc.isenabled()
+
+
+def test_a_collector_that_was_off_stays_off() -> None:
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        analyze_many([Task.from_dict(S.WORKED_EXAMPLES[k]) for k in ("WE1", "WE2")])
+        assert not gc.isenabled()
+    finally:
+        if was:
+            gc.enable()
+
+
+def test_a_batch_leaves_the_collector_on(collector_on) -> None:
+    analyze_many([Task.from_dict(S.WORKED_EXAMPLES[k]) for k in ("WE1", "WE2", "WE3")])
+    assert gc.isenabled()
