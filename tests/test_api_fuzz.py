@@ -20,6 +20,7 @@ from app import examples
 from app.main import create_app
 from app.settings import Settings
 from tests import support
+from tests.conftest import READY_TIMEOUT_S
 
 FUZZ = settings(
     max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
@@ -189,6 +190,12 @@ def invalid_batches_are_refused_or_answered_item_by_item(ctx, response, case) ->
 @fuzz_schema.parametrize()
 def test_schema_generated_requests_conform(case):
     excluded, extra = [], []
+    if case.operation.label == "GET /readyz":
+        # schemathesis starts the app's lifespan at the test's first request, and /readyz is
+        # a documented 503 until the warm-up is done: wait for it, or the check for 5xx
+        # fails whenever this is the first test of its process (the programs uncompiled)
+        case.call()
+        assert fuzz_schema.app.state.readiness.ready.wait(READY_TIMEOUT_S)
     if case.operation.label == "POST /v1/analyses":
         excluded, extra = [checks.positive_data_acceptance], [valid_tasks_are_analysed]
     elif case.operation.label == "POST /v1/analyses:batch":
