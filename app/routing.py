@@ -24,7 +24,7 @@ from fastapi.routing import APIRoute
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import JSONResponse as StarletteJSONResponse
 
-from ssp_core import InvalidInput
+from ssp_core import InvalidInput, gcpause
 
 from .errors import (
     INVALID_ENCODING,
@@ -43,9 +43,17 @@ class JSONResponse(StarletteJSONResponse):
         return orjson.dumps(content)
 
 
+# Above this size the cycle collector is paused while orjson builds the value: a
+# 10 000-item batch (9 MiB) took 87-91 ms of the event loop with it on, 34-43 ms off.
+_PAUSE_GC_ABOVE_BYTES = 64 * 1024
+
+
 def parse_json(body: bytes) -> Any:
     """The JSON value of ``body``; a 400 problem when it is not UTF-8 or not JSON."""
     try:
+        if len(body) > _PAUSE_GC_ABOVE_BYTES:
+            with gcpause.paused():  # a parsed body holds no cycles
+                return orjson.loads(body)
         return orjson.loads(body)
     except orjson.JSONDecodeError:
         pass

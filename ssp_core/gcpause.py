@@ -4,7 +4,8 @@ A batch's results are many small dicts and lists. None of them forms a reference
 but the collector tracks each one, and as they pile up its full passes walk all of them
 again and again: with the collector on, 10 000 of bench.core's random tasks took 633 µs
 a task against 497 µs with it off, and the cost per task grew with the batch (1 000 tasks:
-692 against 575 µs). While any thread is inside :class:`paused` the collector is off; it
+692 against 575 µs). Unpickling the results of worker processes is the same: 150 against
+30 µs a task. While any thread is inside :class:`paused` the collector is off; it
 is switched back on, if it was on, when the last one leaves. Nothing is lost: whatever
 became garbage meanwhile is collected by the first pass after.
 """

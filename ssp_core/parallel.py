@@ -15,6 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 from multiprocessing.pool import Pool
 from typing import Any
 
+from . import gcpause
 from .analysis import analyze_many
 from .errors import InvalidInput
 from .model import Task
@@ -100,8 +101,11 @@ class ParallelAnalyzer:
         size = -(-len(items) // n_chunks)
         jobs = [(i, items[i : i + size]) for i in range(0, len(items), size)]
         out: list[Any] = []
-        for part in self._pool.starmap(fn, jobs, chunksize=1):
-            out.extend(part)
+        # the results arrive pickled: unpickling builds as many containers as the workers
+        # built, and with the collector on it took 150 instead of 30 µs a task (gcpause)
+        with gcpause.paused():
+            for part in self._pool.starmap(fn, jobs, chunksize=1):
+                out.extend(part)
         return out
 
     def close(self) -> None:

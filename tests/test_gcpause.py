@@ -7,7 +7,7 @@ import threading
 
 import pytest
 
-from ssp_core import Task, analyze_many, gcpause
+from ssp_core import ParallelAnalyzer, Task, analyze_many, gcpause
 from tests import support as S
 
 
@@ -61,4 +61,21 @@ def test_a_collector_that_was_off_stays_off() -> None:
 
 def test_a_batch_leaves_the_collector_on(collector_on) -> None:
     analyze_many([Task.from_dict(S.WORKED_EXAMPLES[k]) for k in ("WE1", "WE2", "WE3")])
+    assert gc.isenabled()
+
+
+def test_parsing_a_large_body_leaves_the_collector_on(collector_on) -> None:
+    from app.routing import parse_json
+
+    body = b'{"items":[' + b",".join([b'{"a":[1.5,2.5]}'] * 10_000) + b"]}"
+    assert len(body) > 64 * 1024
+    assert len(parse_json(body)["items"]) == 10_000
+    assert gc.isenabled()
+
+
+def test_a_parallel_batch_leaves_the_collector_on(collector_on) -> None:
+    tasks = [Task.from_dict(S.WORKED_EXAMPLES["WE2"])] * 8
+    with ParallelAnalyzer(2, min_parallel=4) as par:
+        results = par.map(tasks)
+    assert len(results) == 8 and all(isinstance(r, dict) for r in results)
     assert gc.isenabled()
