@@ -61,13 +61,12 @@ def solve(
         K.ABDOMINAL_PRESSURE_MAX_PA,
     )
     arm_a = K.ABDOMINAL_ARM_BASE_M + K.ABDOMINAL_ARM_SLOPE_M * np.sin(np.radians(hip_flexion))
-    extending = E >= 0
-    # the abdominal moment never exceeds the demand; no abdominal force when E < 0
-    f_a = np.where(
-        extending, np.minimum(pressure * K.ABDOMINAL_AREA_M2, np.maximum(E, 0.0) / arm_a), 0.0
-    )
-    f_m = np.where(extending, (E - f_a * arm_a) / K.ERECTOR_ARM_M, 0.0)
-    f_r = np.where(extending, 0.0, -E / K.RECTUS_ARM_M)
+    # Extending (E >= 0): the abdominal force, never more than the demand (pressure >= 0
+    # makes it 0 when E < 0), then the erectors for the rest; flexing (E < 0): the rectus.
+    # (Written with max instead of where: f_a <= E / d_A makes E - f_a d_A >= 0.)
+    f_a = np.minimum(pressure * K.ABDOMINAL_AREA_M2, np.maximum(E, 0.0) / arm_a)
+    f_m = np.maximum(E - f_a * arm_a, 0.0) / K.ERECTOR_ARM_M
+    f_r = np.maximum(-E, 0.0) / K.RECTUS_ARM_M
     compression = f_m + f_r - f_a - (Fy * sb + Fz * cb)
     return L5S1(
         compression_n=compression,
