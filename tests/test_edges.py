@@ -76,3 +76,40 @@ def test_max_loads_exceed_capacity_but_still_solve() -> None:
     assert not isinstance(r, InvalidInput)
     assert r["low_back"]["l4l5"]["min_intensity"]["exceeds_capacity"] is True
     assert r["low_back"]["l4l5"]["verdict"] == "above_maximum_permissible_limit"
+
+
+# Found by hypothesis (test_mirror_symmetry): the minimum-compression uniqueness QP of this
+# task ran out of its 100 iterations under Clarabel's equilibration, and solved in 12
+# without it, which is the second try now (ssp_core/lowback/schultz.py, _solve).
+THIN_QP_TASK: dict[str, Any] = {
+    "subject": {"sex": "female", "percentile": 2.0},
+    "posture": {
+        "trunk": {"flexion_deg": 162.0, "lateral_bend_deg": 14.0, "axial_rotation_deg": 1.0},
+        "right": {
+            "upper_arm": {"vertical_deg": 0.0, "horizontal_deg": 0.0},
+            "forearm": {"vertical_deg": 0.0, "horizontal_deg": 18.0},
+            "upper_leg_deg": 0.0,
+            "lower_leg_deg": 0.0,
+        },
+        "left": {
+            "upper_arm": {"vertical_deg": 0.0, "horizontal_deg": 4.0},
+            "forearm": {"vertical_deg": 0.0, "horizontal_deg": 51.0},
+            "upper_leg_deg": 0.0,
+            "lower_leg_deg": 0.0,
+        },
+    },
+}
+
+
+def test_a_hard_uniqueness_qp_is_solved_on_the_second_try() -> None:
+    for task in (THIN_QP_TASK, S.mirror_task(THIN_QP_TASK)):
+        (r,) = analyze_many([Task.from_dict(task)])
+        assert not isinstance(r, InvalidInput)
+        for sol in ("min_intensity", "min_compression"):
+            s = r["low_back"]["l4l5"][sol]
+            assert s["status"] == "solved", (sol, s["solver_status"])
+            assert s["intensity_n_per_cm2"] <= 100.0 + 1e-9
+        mi, mc = (
+            r["low_back"]["l4l5"][k]["compression_n"] for k in ("min_intensity", "min_compression")
+        )
+        assert mi >= mc - 1e-6 * max(abs(mc), 1000.0)

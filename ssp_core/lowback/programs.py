@@ -57,6 +57,21 @@ def _settings() -> clarabel.DefaultSettings:
     return s
 
 
+def unscaled_settings() -> clarabel.DefaultSettings:
+    """The default settings without Ruiz equilibration, for a second try after a failure.
+
+    Equilibration rescales the rows and columns of the problem data, and on a thin
+    feasible set it can leave the interior-point method short of convergence: the
+    uniqueness QP of one task (tests/test_edges.py, found by hypothesis) used up its 100
+    iterations with it and solved in 12 without. These programs are scaled by
+    construction (intensities in N/cm², moments per D W² 10⁴), so the unscaled solve is
+    a sound second try.
+    """
+    s = _settings()
+    s.equilibrate_enable = False
+    return s
+
+
 def tight_settings() -> clarabel.DefaultSettings:
     """Settings for a re-solve to (near) machine precision, for the rare hard case."""
     s = _settings()

@@ -30,7 +30,7 @@ from scipy.linalg.lapack import dgesv
 
 from ..data import constants as K
 from ..data import table
-from .programs import CompiledProgram, tight_settings
+from .programs import CompiledProgram, Solution, tight_settings, unscaled_settings
 
 _M = table("muscles")
 MUSCLE_ORDER: tuple[str, ...] = tuple(_M["order"])
@@ -136,6 +136,16 @@ class _Programs:
 _lock = threading.RLock()
 _shared: _Programs | None = None
 TIGHT = tight_settings()
+
+
+def _solve(program: CompiledProgram, p: np.ndarray) -> Solution:
+    """``program`` at ``p``; if that fails, once more without equilibration.
+
+    (The second try's settings are made then, from the current defaults: a failure is
+    rare, and a solver configured to fail, as the reliability tests do, fails again.)
+    """
+    solution = program.solve(p)
+    return solution if solution.ok else program.solve_with(p, unscaled_settings())
 
 
 def _programs() -> _Programs:
@@ -293,7 +303,7 @@ def distribute(
         m = p[1:4]
         np.divide(M, scale_c * width_m, out=m)
 
-        first = progs.min_sigma.solve(p[:4])
+        first = _solve(progs.min_sigma, p[:4])
         if not first.ok:
             return _failed(first.status, False), _failed(first.status, False)
         sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
@@ -304,13 +314,13 @@ def distribute(
 
         def solve_at(sigma: float) -> Distribution:
             p[4] = sigma
-            lp = progs.min_c.solve(p[:5])
+            lp = _solve(progs.min_c, p[:5])
             if not lp.ok:
                 return _failed(lp.status, exceeds)
             cu = float(_C @ lp.x)
             c_star = R_n + scale_c * cu
             p[5] = cu + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
-            qp = progs.unique.solve(p)
+            qp = _solve(progs.unique, p)
             if not qp.ok:
                 return _failed(qp.status, exceeds)
             u = _finish(qp.x, G, m, sigma)
