@@ -71,14 +71,21 @@ def main() -> None:
     repeats = 300 if args.quick else 2000
     task = Task.from_dict(FLOOR_LIFT)
 
-    # interleave the two measurements so that drift affects both alike
-    singles, floors = [], []
+    # Interleave the two in short rounds and take the ratio within each round: this
+    # machine's speed drifts by half over seconds (a shared host), so only measurements
+    # a few tens of milliseconds apart are comparable.
+    rounds = 5 if args.quick else 10
+    singles, floors, ratios = [], [], []
     n_solves = 0
-    for _ in range(5):
-        singles.append(_median_us(lambda: analyze(task), repeats // 5))
-        f, n_solves = solver_floor_us(task, repeats // 5)
-        floors.append(f)
+    for _ in range(rounds):
+        s_us = _median_us(lambda: analyze(task), repeats // rounds)
+        f_us, n_solves = solver_floor_us(task, repeats // rounds)
+        singles.append(s_us)
+        floors.append(f_us)
+        ratios.append(s_us / f_us)
     single, floor = statistics.median(singles), statistics.median(floors)
+    ratio = statistics.median(ratios)
+    q = statistics.quantiles(ratios, n=4, method="inclusive")
 
     sizes = [100, 1000] if args.quick else [100, 1000, 10000]
     pool_n = 2000 if args.quick else 10000
@@ -91,7 +98,8 @@ def main() -> None:
     rows = [
         ("single analysis, median (µs)", f"{single:.0f}", "≤ 1500"),
         (f"solver floor: {n_solves} bare Clarabel solves (µs)", f"{floor:.0f}", ""),
-        ("single / floor", f"{single / floor:.2f}", "≤ 3"),
+        (f"single / floor, median of {rounds} rounds", f"{ratio:.2f}", "≤ 3"),
+        ("  its quartiles over the rounds", f"{q[0]:.2f}–{q[2]:.2f}", ""),
         *[(f"batch {n}, one core (tasks/s)", f"{rates[n]:.0f}", "≥ 1000") for n in sizes],
         (f"batch {pool_n}, two processes (tasks/s)", f"{both:.0f}", "≥ 1800"),
     ]

@@ -27,10 +27,11 @@ TIME_LIMIT_S = 1.0
 
 
 class Solution(NamedTuple):
-    """A solver's answer: ``status`` is Clarabel's status name, ``x`` the primal point."""
+    """A solver's answer: ``status`` is Clarabel's status name, ``x`` the primal point
+    (the Python floats Clarabel gives: callers that need an array make one)."""
 
     status: str
-    x: np.ndarray
+    x: list[float]
     iterations: int
 
     @property
@@ -41,7 +42,7 @@ class Solution(NamedTuple):
 def _solution(sol: object) -> Solution:
     return Solution(
         str(sol.status),  # type: ignore[attr-defined]
-        np.array(sol.x),  # type: ignore[attr-defined]
+        sol.x,  # type: ignore[attr-defined]
         int(sol.iterations),  # type: ignore[attr-defined]
     )
 

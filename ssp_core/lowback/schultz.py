@@ -76,6 +76,7 @@ _ARM_W = _G0 / AREA_FRACTION
 _ARM_D = _G1 / AREA_FRACTION
 # Compression per unit intensity, per (D W 10⁴): C = R_n + D W 10⁴ * c @ u.
 _C = AREA_FRACTION * -DIRECTION[:, 2]
+_C_LIST = _C.tolist()
 # Muscle forces F (N) -> their resultant (l, a, n), and their moment about L4/L5 split as
 # (per metre of W, per metre of D): one product gives the report's three sums.
 _REPORT = np.vstack([DIRECTION.T, _ARM_W, _ARM_D])
@@ -168,7 +169,7 @@ def _balance_rows(rho: float) -> np.ndarray:
     return _G0 + rho * _G1
 
 
-def _finish(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray | None:
+def _finish(u: list[float], G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray | None:
     """The interior-point answer ``u`` made clean: bounds met exactly, balance to rounding.
 
     An interior-point method stops near, not at, the bounds it meets, and meets G u = m
@@ -181,7 +182,7 @@ def _finish(u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: float) -> np.nda
     band = 1e-6 * max(sigma, 1.0)
     top = sigma - band
     # (ten values: a loop over Python floats costs less than the array operations)
-    clean = u.tolist()
+    clean = list(u)
     free = []
     for i, v in enumerate(clean):
         if v <= band:
@@ -317,7 +318,7 @@ def distribute(
             lp = _solve(progs.min_c, p[:5])
             if not lp.ok:
                 return _failed(lp.status, exceeds)
-            cu = float(_C @ lp.x)
+            cu = sum([c * v for c, v in zip(_C_LIST, lp.x, strict=True)])
             c_star = R_n + scale_c * cu
             p[5] = cu + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
             qp = _solve(progs.unique, p)
@@ -331,7 +332,7 @@ def distribute(
                     return _failed(qp.status, exceeds)
                 u = _finish(qp.x, G, m, sigma)
                 if u is None:
-                    u = np.clip(qp.x, 0.0, sigma)
+                    u = np.clip(np.array(qp.x), 0.0, sigma)
             return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
 
         min_intensity = solve_at(sigma_mi)
