@@ -7,7 +7,9 @@ a task against 497 µs with it off, and the cost per task grew with the batch (1
 692 against 575 µs). Unpickling the results of worker processes is the same: 150 against
 30 µs a task. While any thread is inside :class:`paused` the collector is off; it
 is switched back on, if it was on, when the last one leaves. Nothing is lost: whatever
-became garbage meanwhile is collected by the first pass after.
+became garbage meanwhile is collected by the first pass after. The pause is process-wide:
+in the service, cycles that other threads leave (the event loop's, during a long in-process
+batch) wait for its end as well; a few seconds of them is a little memory, not a leak.
 """
 
 from __future__ import annotations
