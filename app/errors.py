@@ -418,23 +418,38 @@ async def screen_unknown_fields(request: Request) -> None:
     and before it is validated, so this looks at the parsed body's top-level keys (a
     dict lookup each) and answers the same 422 pydantic would, with the first ones listed.
     Bodies with only a few unknown fields are left to validation, which names them along
-    with every other error.
+    with every other error. Batch items get the same screening (routes/analyses.py).
     """
     model = _body_root(request)
     if not _is_model(model) or not await request.body():
         return
     body = await request.json()  # parsed once already; the request keeps it
+    errors = unknown_field_errors(model, body)
+    if errors is not None:
+        raise ProblemError(VALIDATION, validation_detail(len(errors), more=True), errors)
+
+
+def unknown_field_errors(
+    model: type[BaseModel], body: Any, prefix: tuple[str | int, ...] = ()
+) -> list[dict[str, Any]] | None:
+    """The first MAX_FIELD_ERRORS unknown top-level fields of ``body`` as ``errors``, if it
+    has more unknown fields than pydantic should be left to report one by one; else None.
+
+    ``prefix`` roots the pointers (a batch item's ``("items", i)``).
+    """
     if not isinstance(body, dict) or len(body) <= len(model.model_fields) + MAX_FIELD_ERRORS:
-        return
+        return None
     known = {field.alias or name for name, field in model.model_fields.items()}
     accepted = "one of " + ", ".join(model.model_fields)
     errors = []
     for key in body:
         if key not in known:
-            errors.append(field_error(join_pointer(key), MESSAGES["extra_forbidden"], accepted))
+            errors.append(
+                field_error(join_pointer(*prefix, key), MESSAGES["extra_forbidden"], accepted)
+            )
             if len(errors) == MAX_FIELD_ERRORS:
                 break
-    raise ProblemError(VALIDATION, validation_detail(len(errors), more=True), errors)
+    return errors
 
 
 def request_validation_errors(

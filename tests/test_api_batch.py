@@ -128,3 +128,44 @@ def test_worker_processes_give_the_same_answers(client, make_client):
     assert client.app.state.analyzer.processes == 1
     assert _close(there, here)
     assert [("error" in it) for it in there[:5]] == [False, False, False, True, True]
+
+
+def test_an_item_with_a_great_many_unknown_fields_is_listed_without_validating_it(
+    client, monkeypatch
+):
+    """Pydantic builds one error per unknown field (a million keys: seconds of a pool
+    process), so such an item is answered from its keys alone, like a whole body is."""
+    real = schemas.Task.model_validate
+
+    def guarded(obj, *args, **kw):
+        assert not (isinstance(obj, dict) and len(obj) > 100), "validated key by key"
+        return real(obj, *args, **kw)
+
+    monkeypatch.setattr(schemas.Task, "model_validate", guarded)
+    flooded = {**examples.WE1, **{f"junk_{i}": i for i in range(5000)}}
+    items = batch(client, [examples.WE2, flooded])
+    assert "result" in items[0]
+    error = items[1]["error"]
+    assert error["detail"].startswith("item 1: more than 50 fields failed validation")
+    assert len(error["errors"]) == 50
+    assert error["errors"][0]["pointer"] == "/items/1/junk_0"
+    assert error["errors"][0]["accepted"].startswith("one of subject")
+
+
+def test_an_item_with_more_errors_than_listed_says_so(client):
+    item = copy.deepcopy(examples.WE1)
+    item["posture"].update({f"extra_{i}": i for i in range(60)})  # nested: left to pydantic
+    (result,) = batch(client, [item])
+    error = result["error"]
+    assert len(error["errors"]) == 50
+    assert error["detail"] == (
+        "item 0: more than 50 fields failed validation; the first 50 are in errors"
+    )
+    assert error["errors"][0]["pointer"].startswith("/items/0/posture/extra_")
+
+
+def test_an_item_with_a_few_errors_counts_them(client):
+    item = copy.deepcopy(examples.WE1)
+    item["posture"].update({"extra_a": 1, "extra_b": 2})
+    (result,) = batch(client, [item])
+    assert result["error"]["detail"] == "item 0: 2 fields failed validation; see errors"

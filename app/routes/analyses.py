@@ -17,6 +17,7 @@ from ..compute import run_core, settings_of
 from ..errors import (
     BATCH_TOO_LARGE,
     INVALID_TASK,
+    MAX_FIELD_ERRORS,
     VALIDATION,
     ProblemError,
     ProblemType,
@@ -24,6 +25,8 @@ from ..errors import (
     invalid_input_error,
     problem,
     pydantic_errors,
+    unknown_field_errors,
+    validation_detail,
 )
 from ..examples import ANALYSIS_EXAMPLES, BATCH_EXAMPLES
 from ..metrics import Metrics
@@ -83,13 +86,18 @@ def _item_problem(
 def _prepare(index: int, item: Any) -> ssp_core.Task | dict[str, Any]:
     """The core's task for one batch item, or that item's problem."""
     prefix = ("items", index)
+    # an item with a great many unknown fields: listed at once, not left to pydantic,
+    # which builds one error per field (a million keys: 270 ms to validate, seconds more for
+    # the errors; screened, 0.3 ms)
+    unknown = unknown_field_errors(schemas.Task, item, prefix)
+    if unknown is not None:
+        return _item_problem(VALIDATION, validation_detail(len(unknown), more=True), unknown, index)
     try:
         schemas.Task.model_validate(item)
     except ValidationError as exc:
         errors = pydantic_errors(exc.errors(include_url=False), schemas.Task, prefix)
-        n = len(errors)
-        detail = f"{n} field{'s' if n != 1 else ''} failed validation; see errors"
-        return _item_problem(VALIDATION, detail, errors, index)
+        more = len(errors) >= MAX_FIELD_ERRORS and exc.error_count() > len(errors)
+        return _item_problem(VALIDATION, validation_detail(len(errors), more), errors, index)
     try:
         return core_task(item)
     except ssp_core.InvalidInput as exc:
