@@ -357,6 +357,12 @@ def validation_detail(listed: int, more: bool = False) -> str:
     return f"{listed} field{'s' if listed != 1 else ''} failed validation; see errors"
 
 
+def listed_detail(errors: Sequence[Any], raised: int) -> str:
+    """``validation_detail`` for ``errors``, listed out of the ``raised`` ones (pydantic's
+    count): "more than" once the list has reached its cap with some left out."""
+    return validation_detail(len(errors), len(errors) >= MAX_FIELD_ERRORS and raised > len(errors))
+
+
 def pydantic_errors(
     errors: Iterable[Mapping[str, Any]],
     root: Any,
@@ -515,8 +521,7 @@ async def _on_http(request: Request, exc: Exception) -> Response:
 async def _on_validation(request: Request, exc: Exception) -> Response:
     assert isinstance(exc, RequestValidationError)
     errors = request_validation_errors(exc, request)
-    more = len(errors) >= MAX_FIELD_ERRORS and len(exc.errors()) > len(errors)
-    detail = validation_detail(len(errors), more)
+    detail = listed_detail(errors, len(exc.errors()))
     return _respond(problem(VALIDATION, detail, errors, request.url.path))
 
 

@@ -349,18 +349,14 @@ def l4l5_distribution(
 ) -> dict[str, Any]:
     """The Schultz L4/L5 model alone for an L4/L5 load (§1 convention) in the local frame
     (lateral, anterior, axial): ``{"min_intensity": ..., "min_compression": ...}``."""
-    F = np.array(
-        [
-            check_range(v, -K.L4L5_FORCE_LIMIT_N, K.L4L5_FORCE_LIMIT_N, f"force_n/{k}", "N")
-            for k, v in enumerate(force_n)
-        ]
-    )
-    M = np.array(
-        [
-            check_range(v, -K.L4L5_MOMENT_LIMIT_NM, K.L4L5_MOMENT_LIMIT_NM, f"moment_nm/{k}", "N·m")
-            for k, v in enumerate(moment_nm)
-        ]
-    )
+
+    def components(values: Sequence[float], limit: float, name: str, unit: str) -> np.ndarray:
+        return np.array(
+            [check_range(v, -limit, limit, f"{name}/{k}", unit) for k, v in enumerate(values)]
+        )
+
+    F = components(force_n, K.L4L5_FORCE_LIMIT_N, "force_n", "N")
+    M = components(moment_nm, K.L4L5_MOMENT_LIMIT_NM, "moment_nm", "N·m")
     if F.shape != (3,) or M.shape != (3,):
         raise InvalidInput(
             "/force_n" if F.shape != (3,) else "/moment_nm",

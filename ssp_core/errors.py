@@ -51,7 +51,6 @@ class located:
 
     def __exit__(
         self, kind: type[BaseException] | None, exc: BaseException | None, tb: object
-    ) -> bool:
+    ) -> None:
         if isinstance(exc, InvalidInput):
             raise exc.under(self.prefix) from None
-        return False

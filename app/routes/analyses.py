@@ -17,12 +17,12 @@ from ..compute import run_core, settings_of
 from ..errors import (
     BATCH_TOO_LARGE,
     INVALID_TASK,
-    MAX_FIELD_ERRORS,
     VALIDATION,
     ProblemError,
     ProblemType,
     field_error,
     invalid_input_error,
+    listed_detail,
     problem,
     pydantic_errors,
     unknown_field_errors,
@@ -96,8 +96,8 @@ def _prepare(index: int, item: Any) -> ssp_core.Task | dict[str, Any]:
         schemas.Task.model_validate(item)
     except ValidationError as exc:
         errors = pydantic_errors(exc.errors(include_url=False), schemas.Task, prefix)
-        more = len(errors) >= MAX_FIELD_ERRORS and exc.error_count() > len(errors)
-        return _item_problem(VALIDATION, validation_detail(len(errors), more), errors, index)
+        detail = listed_detail(errors, exc.error_count())
+        return _item_problem(VALIDATION, detail, errors, index)
     try:
         return core_task(item)
     except ssp_core.InvalidInput as exc:

@@ -163,7 +163,7 @@ class CompiledProgram:
             self.P, self.q, self._matrix(self._A_values(p0)), self.rhs(p0), cones, _settings()
         )
         self._A_index = self._A_params.tolist()
-        self._last_A = [p0.tolist()[k] for k in self._A_index]
+        self._last_A = [p0[k].item() for k in self._A_index]
         #: when a list, every solve appends its parameter vector (benchmarks replay them)
         self.trace: list[np.ndarray] | None = None
 
@@ -176,13 +176,14 @@ class CompiledProgram:
 
     def rhs(self, p: np.ndarray) -> np.ndarray:
         """Clarabel's ``b`` for the parameter vector ``p``."""
-        return self._b_base + self._b_coef @ p
+        b = self._b_coef @ p
+        b += self._b_base
+        return b
 
     # -- solving -----------------------------------------------------------------------------
     def solve(self, p: np.ndarray) -> Solution:
         """Solve at parameter vector ``p`` (order of the constructor's ``parameters``)."""
-        b = self._b_coef @ p
-        b += self._b_base
+        b = self.rhs(p)
         # A changes only with the parameters it depends on (here the trunk's D / W), so it
         # is sent to the solver only when those change.
         values = p.tolist()

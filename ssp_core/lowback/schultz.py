@@ -136,14 +136,14 @@ class _Programs:
 # holds the GIL anyway, so threads lose nothing by queueing.
 _lock = threading.RLock()
 _shared: _Programs | None = None
-TIGHT = tight_settings()
 
 
 def _solve(program: CompiledProgram, p: np.ndarray) -> Solution:
     """``program`` at ``p``; if that fails, once more without equilibration.
 
-    (The second try's settings are made then, from the current defaults: a failure is
-    rare, and a solver configured to fail, as the reliability tests do, fails again.)
+    (Settings for a second try, here and below, are made when needed, from the current
+    defaults: it is rare, and a solver configured to fail, as the reliability tests do,
+    fails again.)
     """
     solution = program.solve(p)
     return solution if solution.ok else program.solve_with(p, unscaled_settings())
@@ -327,7 +327,7 @@ def distribute(
             u = _finish(qp.x, G, m, sigma)
             if u is None:
                 # the balance step would cross a bound (rare): solve again, tightly
-                qp = progs.unique.solve_with(p, TIGHT)
+                qp = progs.unique.solve_with(p, tight_settings())
                 if not qp.ok:
                     return _failed(qp.status, exceeds)
                 u = _finish(qp.x, G, m, sigma)
