@@ -180,3 +180,40 @@ tasks = st.fixed_dictionaries(
         "options": options,
     },
 )
+
+
+# --- comparing analyses ------------------------------------------------------------------------
+def flatten(x: Any, prefix: str = "") -> dict[str, Any]:
+    """A result as {JSON pointer: value}, through objects and lists of objects."""
+    if isinstance(x, dict):
+        out: dict[str, Any] = {}
+        for k, v in x.items():
+            out.update(flatten(v, f"{prefix}/{k}"))
+        return out
+    if isinstance(x, list) and x and isinstance(x[0], dict):
+        out = {}
+        for i, v in enumerate(x):
+            out.update(flatten(v, f"{prefix}/{i}"))
+        return out
+    return {prefix: x}
+
+
+def weight_and_height(r: dict[str, Any]) -> tuple[float, float]:
+    return r["subject"]["mass_kg"] * 9.81, r["subject"]["stature_m"]
+
+
+def assert_close(a: Any, b: Any, rel: float = 1e-12, at: str = "") -> None:
+    """``a`` and ``b`` equal, floats within ``rel`` max(|a|, |b|, 1), every nested value
+    compared; a failure names the pointer where they differ."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), at
+        for k in a:
+            assert_close(a[k], b[k], rel, f"{at}/{k}")
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), at
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_close(x, y, rel, f"{at}/{i}")
+    elif isinstance(a, float) and isinstance(b, float):
+        assert abs(a - b) <= rel * max(abs(a), abs(b), 1.0), (at, a, b)
+    else:
+        assert a == b, (at, a, b)

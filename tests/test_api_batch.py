@@ -8,6 +8,8 @@ import pytest
 
 from app import examples, schemas
 
+from . import support as S
+
 
 def batch(client, items, **params):
     r = client.post("/v1/analyses:batch", json={"items": items}, params=params)
@@ -21,21 +23,10 @@ def test_results_in_request_order_equal_single_analyses(client, conforms):
     assert [it["index"] for it in items] == [0, 1, 2, 3, 4]
     for task, item in zip(tasks, items, strict=True):
         single = client.post("/v1/analyses", json=task).json()
-        assert _close(item["result"], single)  # MODEL.md §5: batch and single agree to 1e-12
+        S.assert_close(item["result"], single)  # MODEL.md §5: batch and single agree to 1e-12
     body = {"items": items}
     schemas.BatchResponse.model_validate(body)
     conforms("BatchResponse", body)
-
-
-def _close(a, b, rel=1e-12):
-    """Nested equality with floats within ``rel``."""
-    if isinstance(a, dict):
-        return a.keys() == b.keys() and all(_close(a[k], b[k], rel) for k in a)
-    if isinstance(a, list):
-        return len(a) == len(b) and all(_close(x, y, rel) for x, y in zip(a, b, strict=True))
-    if isinstance(a, float) and isinstance(b, float):
-        return a == pytest.approx(b, rel=rel, abs=1e-9)
-    return a == b
 
 
 def test_a_bad_item_fails_alone(client, conforms):
@@ -126,7 +117,7 @@ def test_worker_processes_give_the_same_answers(client, make_client):
     there = batch(parallel, tasks, fields=fields)
     here = batch(client, tasks, fields=fields)
     assert client.app.state.analyzer.processes == 1
-    assert _close(there, here)
+    S.assert_close(there, here)
     assert [("error" in it) for it in there[:5]] == [False, False, False, True, True]
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from ssp_core import balance as B
@@ -44,8 +44,7 @@ def test_signed_distance_is_the_distance_to_the_nearest_edge(
     pts: list[B.Point], p: B.Point
 ) -> None:
     hull = B.convex_hull(pts)
-    if len(hull) < 3:
-        return
+    assume(len(hull) >= 3)  # a point or a segment has no inside
     k = len(hull)
     nearest = min(_segment_distance(p, hull[i], hull[(i + 1) % k]) for i in range(k))
     inside = all(_turn(hull[i], hull[(i + 1) % k], p) >= 0 for i in range(k))

@@ -11,7 +11,6 @@ import pytest
 from ssp_core import InvalidInput, Task, analyze_many
 
 from . import support as S
-from .test_properties import flatten
 
 UP = ((90.0, 90.0), (90.0, 90.0))
 DOWN = ((-90.0, 90.0), (-90.0, 90.0))
@@ -62,7 +61,7 @@ def test_edges_are_finite_and_balanced(task: dict[str, Any]) -> None:
     assert r["equilibrium"]["max_moment_residual_nm"] < 1e-9 * bw * h
     for sol in ("min_intensity", "min_compression"):
         assert r["low_back"]["l4l5"][sol]["status"] == "solved"
-    for key, value in flatten(r).items():
+    for key, value in S.flatten(r).items():
         if isinstance(value, float):
             assert math.isfinite(value), key
         elif isinstance(value, list):

@@ -38,13 +38,14 @@ def test_nested_and_overlapping_pauses_restore_only_at_the_last_exit(collector_o
     t = threading.Thread(target=other)
     with gcpause.paused():
         t.start()
-        entered.wait(5)
+        assert entered.wait(5)
         with gcpause.paused():
             pass
         assert not gc.isenabled()  # the inner exit does not switch it back on
     assert not gc.isenabled()  # the other thread is still inside
     leave.set()
     t.join(5)
+    assert not t.is_alive()
     assert gc.isenabled()
 
 

@@ -38,24 +38,6 @@ def path(request: pytest.FixtureRequest) -> str:
     return str(request.param)
 
 
-def flatten(x: Any, prefix: str = "") -> dict[str, Any]:
-    if isinstance(x, dict):
-        out: dict[str, Any] = {}
-        for k, v in x.items():
-            out.update(flatten(v, f"{prefix}/{k}"))
-        return out
-    if isinstance(x, list) and x and isinstance(x[0], dict):
-        out = {}
-        for i, v in enumerate(x):
-            out.update(flatten(v, f"{prefix}/{i}"))
-        return out
-    return {prefix: x}
-
-
-def weight_and_height(r: dict[str, Any]) -> tuple[float, float]:
-    return r["subject"]["mass_kg"] * 9.81, r["subject"]["stature_m"]
-
-
 # --- equilibrium ------------------------------------------------------------------------
 @PROPS
 @given(task=S.tasks)
@@ -64,10 +46,10 @@ def test_equilibrium_residuals_vanish(path: str, task: dict[str, Any]) -> None:
     if isinstance(r, InvalidInput):
         assert r.pointer == "/hand_loads"  # the only rejection left after validation
         return
-    bw, h = weight_and_height(r)
+    bw, h = S.weight_and_height(r)
     assert r["equilibrium"]["max_force_residual_n"] < 1e-9 * bw
     assert r["equilibrium"]["max_moment_residual_nm"] < 1e-9 * bw * h, json.dumps(task)
-    for value in flatten(r).values():
+    for value in S.flatten(r).values():
         if isinstance(value, float):
             assert math.isfinite(value)
 
@@ -146,7 +128,7 @@ def test_mirror_symmetry(path: str, task: dict[str, Any]) -> None:
     assert isinstance(r, InvalidInput) == isinstance(m, InvalidInput)
     if isinstance(r, InvalidInput):
         return
-    bw, h = weight_and_height(r)
+    bw, h = S.weight_and_height(r)
     want, got = mirrored_expectation(r), observed(m)
     for key, w in want.items():
         g = got[key]
@@ -255,7 +237,7 @@ def test_l5s1_compression_grows_with_a_downward_load_in_front(
     )
     # "active" means more than rounding: with the abdominal force at its cap E / d_A the
     # erector force is zero up to ~1e-13 N, and there compression may fall (§6)
-    active = 1e-9 * weight_and_height(before)[0]
+    active = 1e-9 * S.weight_and_height(before)[0]
     assume(
         before["low_back"]["l5s1"]["erector_force_n"] > active
         and after["low_back"]["l5s1"]["erector_force_n"] > active
@@ -316,7 +298,7 @@ def test_min_intensity_compression_is_at_least_min_compression(
     (r,) = run(path, [task])
     assume(not isinstance(r, InvalidInput))
     l4 = r["low_back"]["l4l5"]
-    bw, _ = weight_and_height(r)
+    bw, _ = S.weight_and_height(r)
     slack = 1e-6 * max(abs(l4["min_compression"]["compression_n"]), bw)  # the uniqueness slack
     assert l4["min_intensity"]["compression_n"] >= l4["min_compression"]["compression_n"] - slack
     assert l4["min_intensity"]["exceeds_capacity"] == l4["min_compression"]["exceeds_capacity"]
@@ -343,21 +325,8 @@ def _assert_agree(together: list[Any], alone: list[Any]) -> None:
         assert isinstance(a, InvalidInput) == isinstance(b, InvalidInput)
         if isinstance(a, InvalidInput):
             assert a.pointer == b.pointer
-            continue
-        fa, fb = flatten(a), flatten(b)
-        assert fa.keys() == fb.keys()
-        for k, va in fa.items():
-            vb = fb[k]
-            if isinstance(va, float) and isinstance(vb, float):
-                assert abs(va - vb) <= 1e-12 * max(abs(va), abs(vb), 1.0), (k, va, vb)
-            elif isinstance(va, list):
-                assert len(va) == len(vb)
-                for x, y in zip(va, vb, strict=True):
-                    if isinstance(x, list):
-                        x, y = x[0], y[0]
-                    assert abs(x - y) <= 1e-12 * max(abs(x), abs(y), 1.0), (k, va, vb)
-            else:
-                assert va == vb, k
+        else:
+            S.assert_close(a, b, rel=1e-12)
 
 
 @settings(max_examples=25, deadline=None)

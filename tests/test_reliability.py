@@ -153,10 +153,11 @@ def test_a_big_batch_past_the_request_timeout_is_a_prompt_503(make_client, probl
     c = make_client(request_timeout_s=0.01)
     analyzer = c.app.state.analyzer
     real_map = analyzer.map_chunks
-    finished = threading.Event()
+    answered, finished = threading.Event(), threading.Event()
 
     def watched(*args: Any, **kw: Any) -> Any:
         try:
+            assert answered.wait(60)  # the computation goes on only once the 503 is out
             return real_map(*args, **kw)
         finally:
             finished.set()
@@ -164,6 +165,7 @@ def test_a_big_batch_past_the_request_timeout_is_a_prompt_503(make_client, probl
     monkeypatch.setattr(analyzer, "map_chunks", watched)
     r = c.post("/v1/analyses:batch", json={"items": [examples.WE3] * 300})
     answered_before_the_end = not finished.is_set()
+    answered.set()
     assert_timeout(r, problem, "/v1/analyses:batch", 0.01)
     assert answered_before_the_end
     assert finished.wait(120)  # let it finish before the next test (a guard, not a measure)
@@ -214,7 +216,7 @@ def test_one_computation_at_a_time_even_after_a_timeout(make_client, monkeypatch
             most = max(most, running)
         try:
             if not release.is_set():
-                release.wait(0.5)  # the first call outlives its request's timeout
+                release.wait(60)  # the first call outlives its request (released below)
             return real(task)
         finally:
             with lock:
@@ -223,10 +225,10 @@ def test_one_computation_at_a_time_even_after_a_timeout(make_client, monkeypatch
     c = make_client(request_timeout_s=0.1)
     monkeypatch.setattr(ssp_core, "analyze", counted)
     first = c.post("/v1/analyses", json=examples.WE1)  # 503, its thread still waiting
-    second = c.post("/v1/analyses", json=examples.WE2)
+    second = c.post("/v1/analyses", json=examples.WE2)  # 503: it queues behind the first
     release.set()
     assert first.status_code == 503
-    assert second.status_code in (200, 503)
+    assert second.status_code == 503
     assert most == 1
 
 

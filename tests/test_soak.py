@@ -3,13 +3,13 @@ loopback port, 8 s at 16 connections of mixed valid and invalid requests after a
 warm-up.
 
 What it asserts: every request answered with what its kind should get, no 5xx, no
-connection error, no worker lost, /livez answering every sample on each worker, its
-median within 50 ms. The documented run (``python -m bench.soak``: 60 s at 64
-connections) also holds the /livez tail (max and p99) to 50 ms and the workers' memory
-growth to under 10 %; this short run measures and prints both (``pytest -s``) but does
-not hold them: in CI the same two cores also run the load generator, the sampler and the
-other half of the test suite (pytest -n 2), so a single late sample says more about the
-machine than about the service, and a 2 s warm-up is too short for memory to settle.
+connection error, no worker lost, /livez answering every sample on each worker (how fast
+is not asserted: tests do not time things). The documented run (``python -m bench.soak``:
+60 s at 64 connections) also holds the /livez tail (max and p99) to 50 ms and the workers'
+memory growth to under 10 %; this short run measures and prints both (``pytest -s``) but
+does not hold them: in CI the same two cores also run the load generator, the sampler and
+the other half of the test suite (pytest -n 2), so a single late sample says more about
+the machine than about the service, and a 2 s warm-up is too short for memory to settle.
 """
 
 from __future__ import annotations
@@ -60,19 +60,12 @@ def test_both_workers_served_and_survived(report):
     assert all(r["end"] > 0 and math.isfinite(r["growth_pct"]) for r in report.rss_kib.values())
 
 
-def test_livez_is_typically_prompt(report):
-    """The median probe, on each worker: robust to the CI machine's other work, unlike the
-    tail, which the full run holds to 50 ms."""
-    for pid, s in report.livez.items():
-        assert s["p50_ms"] <= 50, (pid, s)
-
-
 def test_livez_answered_every_sample_on_each_worker(report):
     assert report.livez_errors == []
     per_worker = {pid: s for pid, s in report.livez.items() if pid != "all"}
     assert len(per_worker) == 2
-    expected = report.livez_ticks
-    assert expected >= SECONDS / soak.SAMPLE_INTERVAL_S - 1
+    expected = report.livez_ticks  # however many the run fitted in: tests do not time
+    assert expected > 0
     assert all(s["samples"] == expected for s in per_worker.values()), report.livez
     assert report.targets[f"/livez answered every sample ({2 * expected})"]
 
