@@ -41,7 +41,6 @@ import os
 import re
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -55,72 +54,18 @@ from typing import Any
 import httpx
 import orjson
 
+from . import proc
 from .tasks import FLOOR_LIFT, random_valid_tasks
 
 ROOT = Path(__file__).resolve().parent.parent
 LUA = Path(__file__).resolve().parent / "post.lua"
-HOST = "127.0.0.1"
+HOST = proc.HOST
 FIELDS = "low_back.l5s1.compression_n,balance.status"
 MIB = 1024 * 1024
 
 
 def log(msg: str) -> None:
     print(f"[bench.http] {msg}", file=sys.stderr, flush=True)
-
-
-# --- processes, from /proc (no psutil in the project's environment) -----------------
-
-
-def _ppid(pid: int) -> int | None:
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return None
-    # the command name is in parentheses and may hold spaces: split after the last ')'
-    return int(stat.rsplit(")", 1)[1].split()[1])
-
-
-def _cpu_ticks(pid: int) -> int:
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return 0
-    return int(fields[11]) + int(fields[12])  # utime + stime
-
-
-def _cmdline(pid: int) -> str:
-    try:
-        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
-    except OSError:
-        return ""
-
-
-def children(pid: int) -> list[int]:
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit() and _ppid(int(entry.name)) == pid:
-            out.append(int(entry.name))
-    return sorted(out)
-
-
-def status_kib(pid: int, key: str) -> int | None:
-    """A ``kB`` line of /proc/<pid>/status (VmHWM: peak resident set; VmRSS: now)."""
-    try:
-        text = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return None
-    m = re.search(rf"^{key}:\s+(\d+) kB", text, re.M)
-    return int(m.group(1)) if m else None
-
-
-HZ = os.sysconf("SC_CLK_TCK")
-
-
-def _busy_ticks() -> int:
-    """CPU time spent by everything on the machine (all CPUs), from /proc/stat."""
-    cols = Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]
-    user, nice, system, _idle, _iowait, irq, softirq, steal = (int(c) for c in cols[:8])
-    return user + nice + system + irq + softirq + steal
 
 
 class CpuWatch:
@@ -132,68 +77,18 @@ class CpuWatch:
 
     def _ours(self) -> float:
         t = os.times()
-        server = sum(_cpu_ticks(p) for p in group_members(self.pgid)) / HZ
+        server = sum(proc.cpu_seconds(p) for p in proc.group_members(self.pgid))
         return server + t.user + t.system + t.children_user + t.children_system
 
     def __enter__(self) -> CpuWatch:
-        self.t0, self.busy0, self.ours0 = time.monotonic(), _busy_ticks(), self._ours()
+        self.t0, self.busy0, self.ours0 = time.monotonic(), proc.machine_cpu()[0], self._ours()
         return self
 
     def __exit__(self, *exc: object) -> None:
         elapsed = time.monotonic() - self.t0
-        busy = (_busy_ticks() - self.busy0) / HZ
+        busy = proc.machine_cpu()[0] - self.busy0
         self.ours_cores = (self._ours() - self.ours0) / elapsed
         self.other_cores = max(0.0, busy / elapsed - self.ours_cores)
-
-
-def group_members(pgid: int) -> list[int]:
-    """The live (not zombie) processes of process group ``pgid``."""
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                stat = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(stat[2]) == pgid and stat[0] != "Z":
-                out.append(int(entry.name))
-    return out
-
-
-def uvicorn_workers(server: int) -> list[int]:
-    """uvicorn's worker processes: the server's children started by multiprocessing spawn."""
-    return [c for c in children(server) if "spawn_main" in _cmdline(c)]
-
-
-def batch_processes(worker: int) -> list[int]:
-    """A worker's batch pool: the children of its multiprocessing forkserver."""
-    out = []
-    for c in children(worker):
-        if "forkserver" in _cmdline(c):
-            out += children(c)
-    return out
-
-
-def serving_pid(client_port: int, server_port: int, candidates: list[int]) -> int | None:
-    """Which of ``candidates`` holds the server end of the loopback connection that
-    ``client_port`` is the client end of (from /proc/net/tcp and each one's fds)."""
-    want_local, want_remote = f":{server_port:04X}", f":{client_port:04X}"
-    inodes = set()
-    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
-        with contextlib.suppress(OSError), open(table) as f:
-            next(f, None)
-            for line in f:
-                cols = line.split()
-                if cols[1].endswith(want_local) and cols[2].endswith(want_remote):
-                    inodes.add(f"socket:[{cols[9]}]")
-    for pid in candidates:
-        fd_dir = Path(f"/proc/{pid}/fd")
-        with contextlib.suppress(OSError):
-            for fd in fd_dir.iterdir():
-                with contextlib.suppress(OSError):
-                    if os.readlink(fd) in inodes:
-                        return pid
-    return None
 
 
 def scheduling_jitter(seconds: float = 2.0, gap_s: float = 0.005) -> tuple[float, float, int]:
@@ -223,31 +118,11 @@ def server_python() -> str:
     return str(python if python.exists() else sys.executable)
 
 
-def uvicorn_stack() -> str:
-    """What uvicorn's "auto" picks in the server's environment: httptools and uvloop when
-    importable (uvicorn[standard]), else h11 and asyncio."""
-    code = (
-        "import importlib.util as u;"
-        "print('httptools' if u.find_spec('httptools') else 'h11',"
-        " 'uvloop' if u.find_spec('uvloop') else 'asyncio')"
-    )
-    out = subprocess.run(
-        [server_python(), "-c", code], capture_output=True, text=True, timeout=60, check=False
-    )
-    return "+".join(out.stdout.split()) or "unknown"
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind((HOST, 0))
-        return int(s.getsockname()[1])
-
-
 @dataclass
 class Server:
     batch_processes: int
     workers: int = 2
-    port: int = field(default_factory=free_port)
+    port: int = field(default_factory=proc.free_port)
     proc: subprocess.Popen[bytes] | None = None
     log_path: Path | None = None
     worker_pids: list[int] = field(default_factory=list)
@@ -304,7 +179,7 @@ class Server:
             self._alive()
             # one worker: uvicorn serves in the process itself
             one = [self.proc.pid] if self.workers == 1 else []
-            self.worker_pids = one or uvicorn_workers(self.proc.pid)
+            self.worker_pids = one or proc.uvicorn_workers(self.proc.pid)
             if len(self.worker_pids) == self.workers and ready >= set(self.worker_pids):
                 return
             conn = HTTPConnection(HOST, self.port, timeout=2)
@@ -313,7 +188,7 @@ class Server:
                 resp = conn.getresponse()
                 resp.read()
                 if resp.status == 200 and conn.sock is not None:
-                    pid = serving_pid(conn.sock.getsockname()[1], self.port, self.worker_pids)
+                    pid = proc.socket_owner(self.port, conn.sock.getsockname()[1], self.worker_pids)
                     if pid is not None:
                         ready.add(pid)
                     continue  # a fresh connection at once: it may reach the other worker
@@ -344,7 +219,7 @@ class Server:
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     self.proc.wait(timeout=5)
         for _ in range(50):  # whatever of the group outlived it (orphaned pool processes)
-            left = group_members(pgid)
+            left = proc.group_members(pgid)
             if not left:
                 break
             for pid in left:
@@ -359,16 +234,12 @@ class Server:
 
 @contextlib.contextmanager
 def running(server: Server) -> Iterator[Server]:
-    def on_term(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, on_term)
-    try:
-        server.start()
-        yield server
-    finally:
-        server.stop()
-        signal.signal(signal.SIGTERM, previous)
+    with proc.sigterm_as_interrupt():
+        try:
+            server.start()
+            yield server
+        finally:
+            server.stop()
 
 
 METRIC_LINE = re.compile(r"^ssp_http_request_duration_seconds_bucket\{([^}]*)\} (\S+)$")
@@ -390,7 +261,7 @@ def latency_buckets(server: Server, route: str = "/v1/analyses") -> dict[float, 
             text = resp.read().decode()
             if resp.status != 200 or conn.sock is None:
                 continue
-            pid = serving_pid(conn.sock.getsockname()[1], server.port, server.worker_pids)
+            pid = proc.socket_owner(server.port, conn.sock.getsockname()[1], server.worker_pids)
         except OSError:
             continue
         finally:
@@ -469,7 +340,7 @@ def percentile(hist: dict[int, int], p: float) -> float:
     total = sum(hist.values())
     if total == 0:
         return math.nan
-    rank = round(p / 100 * total + 0.5)
+    rank = math.floor(p / 100 * total + 1)  # C's round(x + 0.5): halves away from zero
     seen = 0
     for value in sorted(hist):
         seen += hist[value]
@@ -494,17 +365,17 @@ def run_wrk(
         url,
         *(["--", str(body_file)] if body_file is not None else []),
     ]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=duration_s + 60, check=False)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=duration_s + 60, check=False)
     figures: dict[str, Any] = {}
     hist: dict[int, int] = {}
-    for line in proc.stdout.splitlines():
+    for line in done.stdout.splitlines():
         parts = line.split()
         if len(parts) == 3 and parts[0] == "ssp":
             figures[parts[1]] = float(parts[2])
         elif len(parts) == 3 and parts[0] == "ssp_hist":
             hist[int(parts[1])] = int(parts[2])
-    if proc.returncode != 0 or "requests" not in figures:
-        raise RuntimeError(f"wrk failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    if done.returncode != 0 or "requests" not in figures:
+        raise RuntimeError(f"wrk failed ({done.returncode}):\n{done.stdout}\n{done.stderr}")
     figures["rps"] = figures["requests"] / (figures["duration_us"] / 1e6)
     raw = uncorrected(hist, int(figures["duration_us"]), int(figures["requests"]), connections)
     for p in (50, 90, 99, 99.9):
@@ -536,7 +407,7 @@ class BatchRun:
 def run_batch(server: Server, body: bytes, n: int, fields: str | None) -> BatchRun:
     url = "/v1/analyses:batch"
     params = {"fields": fields} if fields else None
-    cpu_before = {w: _cpu_ticks(w) for w in server.worker_pids}
+    cpu_before = {w: proc.cpu_seconds(w) for w in server.worker_pids}
     assert server.proc is not None
     watch = CpuWatch(server.proc.pid)
     with watch, httpx.Client(base_url=server.base, timeout=httpx.Timeout(300.0)) as client:
@@ -551,20 +422,22 @@ def run_batch(server: Server, body: bytes, n: int, fields: str | None) -> BatchR
         sock = stream.get_extra_info("socket") if stream is not None else None
         if sock is not None:
             with contextlib.suppress(OSError):
-                worker = serving_pid(sock.getsockname()[1], server.port, server.worker_pids)
+                worker = proc.socket_owner(server.port, sock.getsockname()[1], server.worker_pids)
     if resp.status_code != 200:
         raise RuntimeError(f"the batch got {resp.status_code}: {content[:500]!r}")
     found_by = "its socket"
     if worker is None:  # the worker that spent the CPU time
         found_by = "CPU time"
-        worker = max(server.worker_pids, key=lambda w: _cpu_ticks(w) - cpu_before[w])
+        worker = max(server.worker_pids, key=lambda w: proc.cpu_seconds(w) - cpu_before[w])
     items = orjson.loads(content)["items"]
     results = sum(1 for it in items if "result" in it)
     if len(items) != n:
         raise RuntimeError(f"the batch answered {len(items)} items for {n}")
-    hwm = status_kib(worker, "VmHWM")
-    rss = status_kib(worker, "VmRSS")
-    pool = [h for p in batch_processes(worker) if (h := status_kib(p, "VmHWM")) is not None]
+    hwm = proc.status_kib(worker, "VmHWM")
+    rss = proc.status_kib(worker, "VmRSS")
+    pool = [
+        h for p in proc.pool_processes(worker) if (h := proc.status_kib(p, "VmHWM")) is not None
+    ]
     return BatchRun(
         seconds=seconds,
         to_headers_s=t_headers - t0,
@@ -596,7 +469,7 @@ def warm_batches(server: Server, body: bytes, timeout_s: float = 120.0) -> None:
             stream = resp.extensions.get("network_stream")
             sock = stream.get_extra_info("socket") if stream is not None else None
             if sock is not None:
-                pid = serving_pid(sock.getsockname()[1], server.port, server.worker_pids)
+                pid = proc.socket_owner(server.port, sock.getsockname()[1], server.worker_pids)
                 if pid is not None:
                     served.add(pid)
     if not served >= set(server.worker_pids):
@@ -678,7 +551,6 @@ def main(argv: list[str] | None = None) -> int:
     duration = args.duration or (3.0 if args.quick else 10.0)
     n_items = args.batch_items or (2000 if args.quick else 10_000)
     find_wrk()
-    stack = uvicorn_stack()
 
     log(f"making {n_items} random valid tasks")
     tasks = random_valid_tasks(n_items)
@@ -687,7 +559,7 @@ def main(argv: list[str] | None = None) -> int:
     small_body = orjson.dumps({"items": tasks[:600]})
 
     server = Server(batch_processes=args.batch_processes)
-    figures: dict[str, Any] = {"batch_processes": args.batch_processes, "uvicorn": stack}
+    figures: dict[str, Any] = {"batch_processes": args.batch_processes}
     with tempfile.TemporaryDirectory(prefix="ssp-bench-") as tmp, running(server):
         body_file = Path(tmp) / "floor_lift.json"
         body_file.write_bytes(orjson.dumps(FLOOR_LIFT))
@@ -696,6 +568,7 @@ def main(argv: list[str] | None = None) -> int:
         log(f"server on port {server.port}; waiting for every worker's /readyz")
         t0 = time.monotonic()
         server.wait_ready()
+        stack = figures["uvicorn"] = proc.server_stack(server.worker_pids[0])
         log(f"ready in {time.monotonic() - t0:.1f} s; workers {server.worker_pids}; warming up")
         warm = run_wrk(url, body_file, threads=2, connections=4, duration_s=2)
         if warm["non2xx"] or warm["socket_errors"]:
@@ -717,7 +590,7 @@ def main(argv: list[str] | None = None) -> int:
             many = run_wrk(url, body_file, threads=2, connections=32, duration_s=2 * duration)
         h2 = latency_buckets(server)
 
-        hwm_before = max(status_kib(p, "VmHWM") or 0 for p in server.worker_pids) / 1024
+        hwm_before = max(proc.status_kib(p, "VmHWM") or 0 for p in server.worker_pids) / 1024
         log(f"batch of {n_items}, full results")
         full = run_batch(server, batch_body, n_items, None)
         log(f"batch of {n_items}, fields={FIELDS}")

@@ -40,7 +40,6 @@ import math
 import multiprocessing
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -50,8 +49,19 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .proc import (
+    HOST,
+    cpu_seconds,
+    free_port,
+    machine_cpu,
+    server_stack,
+    sigterm_as_interrupt,
+    socket_owner,
+    status_kib,
+    uvicorn_workers,
+)
+
 ROOT = Path(__file__).resolve().parents[1]
-HOST = "127.0.0.1"
 
 START_TIMEOUT_S = 120  # the workers appear and warm up (a guard, not a measurement)
 STOP_TIMEOUT_S = 30  # graceful shutdown before the process group is killed
@@ -158,95 +168,6 @@ def _mix() -> list[Kind]:
 # --- processes and sockets (Linux /proc) ---------------------------------------------------------
 
 
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind((HOST, 0))
-        return int(s.getsockname()[1])
-
-
-def _read(path: str) -> bytes:
-    try:
-        with open(path, "rb") as f:
-            return f.read()
-    except OSError:
-        return b""
-
-
-def children(pid: int) -> list[int]:
-    out = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            stat = _read(f"/proc/{entry}/stat")
-            fields = stat.rpartition(b")")[2].split()
-            if len(fields) > 1 and int(fields[1]) == pid:
-                out.append(int(entry))
-    return sorted(out)
-
-
-def uvicorn_workers(master: int) -> list[int]:
-    """The worker processes of uvicorn's supervisor (not multiprocessing's resource tracker)."""
-    return [
-        c
-        for c in children(master)
-        if b"spawn_main" in _read(f"/proc/{c}/cmdline")
-        and b"resource_tracker" not in _read(f"/proc/{c}/cmdline")
-    ]
-
-
-def server_stack(pid: int) -> str:
-    """What uvicorn runs on in that worker: its HTTP parser and event loop (from the
-    shared objects it has loaded; uvicorn picks httptools and uvloop when installed)."""
-    maps = _read(f"/proc/{pid}/maps")
-    http = "httptools" if b"httptools" in maps else "h11"
-    loop = "uvloop" if b"uvloop" in maps else "asyncio"
-    return f"{http} + {loop}"
-
-
-def rss_kib(pid: int) -> int:
-    for line in _read(f"/proc/{pid}/status").splitlines():
-        if line.startswith(b"VmRSS:"):
-            return int(line.split()[1])
-    raise ProcessLookupError(pid)
-
-
-def cpu_seconds(pid: int) -> float:
-    """User and system CPU time of a process (all its threads), s."""
-    fields = _read(f"/proc/{pid}/stat").rpartition(b")")[2].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def machine_cpu() -> tuple[float, float]:
-    """(busy, total) CPU time of the machine so far, s (steal counts as busy: not ours)."""
-    values = [int(v) for v in _read("/proc/stat").split(b"\n", 1)[0].split()[1:9]]
-    idle = values[3] + values[4]
-    return (sum(values) - idle) / os.sysconf("SC_CLK_TCK"), sum(values) / os.sysconf("SC_CLK_TCK")
-
-
-def _hex_endpoint(port: int) -> str:
-    return f"0100007F:{port:04X}"  # 127.0.0.1 as /proc/net/tcp writes it (little-endian)
-
-
-def owner(server_port: int, client_port: int, pids: list[int]) -> int | None:
-    """The worker holding the server side of our connection from ``client_port``."""
-    local, remote = _hex_endpoint(server_port), _hex_endpoint(client_port)
-    inode = None
-    for line in _read("/proc/net/tcp").decode().splitlines()[1:]:
-        cols = line.split()
-        if cols[1] == local and cols[2] == remote and cols[9] != "0":
-            inode = cols[9]
-            break
-    if inode is None:
-        return None
-    target = f"socket:[{inode}]"
-    for pid in pids:
-        with contextlib.suppress(OSError):
-            for fd in os.listdir(f"/proc/{pid}/fd"):
-                with contextlib.suppress(OSError):
-                    if os.readlink(f"/proc/{pid}/fd/{fd}") == target:
-                        return pid
-    return None
-
-
 def connect_to_each(port: int, pids: list[int]) -> dict[int, http.client.HTTPConnection]:
     """One keep-alive connection per worker: connect until each worker has accepted one."""
     found: dict[int, http.client.HTTPConnection] = {}
@@ -258,7 +179,7 @@ def connect_to_each(port: int, pids: list[int]) -> dict[int, http.client.HTTPCon
             conn.request("GET", "/livez")
             conn.getresponse().read()  # answered: accepted by a worker
             assert conn.sock is not None
-            pid = owner(port, conn.sock.getsockname()[1], pids)
+            pid = socket_owner(port, conn.sock.getsockname()[1], pids)
         except (OSError, http.client.HTTPException):
             pid = None
         if pid is not None and pid not in found:
@@ -286,15 +207,20 @@ class Service:
         )
 
     def __enter__(self) -> Service:
+        self._sigterm = sigterm_as_interrupt()
+        self._sigterm.__enter__()
         try:
             self.start()
         except BaseException:
-            self.stop()  # a service that failed to start is not left running
+            self.__exit__()  # a service that failed to start is not left running
             raise
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self.stop()
+        try:
+            self.stop()
+        finally:
+            self._sigterm.__exit__(None, None, None)
 
     def start(self) -> None:
         self.port = free_port()
@@ -354,16 +280,15 @@ class Service:
 
     def stop(self) -> None:
         proc, self.proc = self.proc, None
-        if proc is None:
-            return
-        if proc.poll() is None:
+        if proc is not None and proc.poll() is None:
             proc.send_signal(signal.SIGTERM)  # uvicorn stops its workers and exits
             try:
                 proc.wait(STOP_TIMEOUT_S)
             except subprocess.TimeoutExpired:
                 with contextlib.suppress(ProcessLookupError):
                     os.killpg(proc.pid, signal.SIGKILL)  # our own group only
-                proc.wait(STOP_TIMEOUT_S)
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    proc.wait(STOP_TIMEOUT_S)
         self.log.close()
         Path(self.log.name).unlink(missing_ok=True)  # what it said was read before, if needed
 
@@ -497,7 +422,7 @@ async def _connection(
 class Snapshot:
     """Resident memory and CPU times at one moment (of the workers, this process, the machine)."""
 
-    rss_kib: dict[int, int]
+    rss_kib: dict[int, int | None]  # None: the worker has gone
     cpu_s: dict[int, float]
     load_cpu_s: float
     machine: tuple[float, float]
@@ -505,7 +430,7 @@ class Snapshot:
     @classmethod
     def take(cls, pids: list[int]) -> Snapshot:
         return cls(
-            {p: rss_kib(p) for p in pids},
+            {p: status_kib(p, "VmRSS") for p in pids},
             {p: cpu_seconds(p) for p in pids},
             cpu_seconds(os.getpid()),
             machine_cpu(),
@@ -731,14 +656,16 @@ def _report(
             "p50_ms": percentile(lat, 50),
             "p99_ms": percentile(lat, 99),
         }
-    rss = {
-        str(p): {
-            "after_warmup": begin.rss_kib[p],
-            "end": end.rss_kib[p],
-            "growth_pct": (end.rss_kib[p] - begin.rss_kib[p]) / begin.rss_kib[p] * 100,
-        }
+
+    def growth(p: int) -> float:  # NaN for a worker that has gone
+        a, b = begin.rss_kib.get(p), end.rss_kib.get(p)
+        return (b - a) / a * 100 if a and b is not None else math.nan
+
+    rss: dict[str, dict[str, Any]] = {
+        str(p): {"after_warmup": begin.rss_kib[p], "end": end.rss_kib[p], "growth_pct": growth(p)}
         for p in end.rss_kib
     }
+    gone = [p for p, v in end.rss_kib.items() if v is None]
     wall = end.machine[1] - begin.machine[1]  # all cores' time over the measured phase
     cores = wall / seconds if seconds else 1.0
 
@@ -797,7 +724,7 @@ def _report(
         "no 5xx": by_class.get("5xx", 0) == 0,
         "every response as expected for its request": not hot.unexpected,
         "no connection errors or timeouts": not hot.errors,
-        "no worker died": not replaced,
+        "no worker died": not replaced and not gone,
         f"/livez answered every sample ({expected_samples})": (
             not livez_raw["errors"] and 0 < len(everything) == expected_samples
         ),

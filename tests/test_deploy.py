@@ -15,7 +15,6 @@ import os
 import re
 import shlex
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -27,6 +26,8 @@ from typing import Any
 
 import pytest
 import yaml
+
+from bench.proc import free_port
 
 ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = ROOT / "deploy" / "kubernetes.yaml"
@@ -133,12 +134,6 @@ def resolve_port(port: int | str, container: dict[str, Any]) -> int:
     named = {p.get("name"): p["containerPort"] for p in container["ports"]}
     assert port in named, f"port name {port!r} is not a port of the container"
     return named[port]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def real_app() -> Any:
