@@ -1,32 +1,34 @@
 """Every error as RFC 9457 ``application/problem+json``.
 
 A problem names each bad field by a JSON pointer (RFC 6901) into the request body and
-says what is accepted there, so a caller can fix the request without reading code.
-Pydantic's errors are translated here: ``loc`` becomes the pointer, the field's
-constraints (``ge``/``le``, literals, the model's fields) become ``accepted``.
+says what is accepted there, so a caller can fix the request without reading code. The
+entries are the core's field errors (:mod:`ssp_core.validation` turns pydantic's errors
+into them, for Python callers and HTTP alike); this module only wraps them in problems.
 """
 
 from __future__ import annotations
 
 import json
 import logging
-import types
-import typing
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from http import HTTPStatus
 from typing import Any
 
-import annotated_types
 import orjson
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from pydantic import BaseModel, Tag
-from pydantic.fields import FieldInfo
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import Response
 
 from ssp_core import InvalidInput
+from ssp_core.validation import (
+    MAX_FIELD_ERRORS,
+    MESSAGES,
+    is_model,
+    pydantic_errors,
+    unknown_field_errors,
+)
 
 log = logging.getLogger("app.errors")
 
@@ -75,15 +77,9 @@ PROBLEM_TYPES: tuple[ProblemType, ...] = (
 )
 
 
-# A problem lists at most this many fields. A body can hold any number of bad fields
-# (a million unknown keys fit in the size limit); translating and sending each would
-# cost far more than reading the body did, so the first ones are listed and the detail
-# says there are more.
-MAX_FIELD_ERRORS = 50
-
-
 def field_error(pointer: str | None, message: str, accepted: str, **extra: str) -> dict[str, Any]:
-    """One entry of a problem's ``errors``."""
+    """One entry of a problem's ``errors`` (``pointer`` None: not in the body, e.g. a
+    query parameter named in ``extra``)."""
     return {"pointer": pointer, "message": message, "accepted": accepted, **extra}
 
 
@@ -156,198 +152,21 @@ class ProblemError(StarletteHTTPException):
         return problem(self.kind, str(self.detail), self.errors, instance)
 
 
-# --- JSON pointers ----------------------------------------------------------------------
+# --- the core's field errors in problems --------------------------------------------------
 
 
-def escape_token(token: str | int) -> str:
-    """One reference token of a JSON pointer (RFC 6901 §4)."""
-    return str(token).replace("~", "~0").replace("/", "~1")
+def invalid_input_error(exc: InvalidInput, prefix: str = "") -> list[dict[str, Any]]:
+    """The ``errors`` entries of a core rejection, their pointers re-rooted below ``prefix``."""
+    return [{**e, "pointer": prefix + e["pointer"]} for e in exc.errors]
 
 
-def join_pointer(*tokens: str | int) -> str:
-    return "".join("/" + escape_token(t) for t in tokens)
-
-
-def invalid_input_error(exc: InvalidInput, prefix: str = "") -> dict[str, Any]:
-    """The ``errors`` entry of a core rejection, its pointer re-rooted below ``prefix``."""
-    return field_error(prefix + exc.pointer, exc.message, exc.accepted)
-
-
-# --- pydantic errors to problem entries ------------------------------------------------------
-
-UNITS = {  # name suffix -> unit, for the "accepted" text; longest suffix first
-    "_n_per_cm2": "N/cm²",
-    "_nm": "N·m",
-    "_deg": "deg",
-    "_kg": "kg",
-    "_pa": "Pa",
-    "_n": "N",
-    "_m": "m",
-    "_s": "s",
-}
-
-
-def unit_of(name: str) -> str:
-    for suffix, unit in UNITS.items():
-        if name.endswith(suffix):
-            return unit
-    return ""
-
-
-def _fmt(x: float) -> str:
-    return f"{x:g}"
-
-
-def _strip(tp: Any) -> Any:
-    """``tp`` without ``Annotated`` wrappers and without ``None`` in a union."""
-    while True:
-        if typing.get_origin(tp) is typing.Annotated:
-            tp = typing.get_args(tp)[0]
-            continue
-        if _is_union(tp):
-            members = [m for m in typing.get_args(tp) if m is not type(None)]
-            if len(members) == 1:
-                tp = members[0]
-                continue
-        return tp
-
-
-def _is_union(tp: Any) -> bool:
-    return typing.get_origin(tp) in (typing.Union, types.UnionType)
-
-
-def _is_model(tp: Any) -> bool:
-    return isinstance(tp, type) and issubclass(tp, BaseModel)
-
-
-def _tag(tp: Any) -> str | None:
-    if typing.get_origin(tp) is typing.Annotated:
-        for meta in typing.get_args(tp)[1:]:
-            if isinstance(meta, Tag):
-                return meta.tag
-    return None
-
-
-def _number_text(metadata: Iterable[Any], unit: str) -> str | None:
-    lo: Any = None
-    hi: Any = None
-    lo_open = hi_open = False
-    for m in metadata:
-        if isinstance(m, annotated_types.Ge):
-            lo = m.ge
-        elif isinstance(m, annotated_types.Gt):
-            lo, lo_open = m.gt, True
-        elif isinstance(m, annotated_types.Le):
-            hi = m.le
-        elif isinstance(m, annotated_types.Lt):
-            hi, hi_open = m.lt, True
-    if lo is None and hi is None:
-        return None
-    u = f" {unit}" if unit else ""
-    if lo is not None and hi is not None:
-        if lo_open or hi_open:
-            left = "above" if lo_open else "at least"
-            right = "below" if hi_open else "at most"
-            return f"a number {left} {_fmt(lo)} and {right} {_fmt(hi)}{u}"
-        return f"a number from {_fmt(lo)} to {_fmt(hi)}{u}"
-    if lo is not None:
-        return f"a number {'above' if lo_open else 'at least'} {_fmt(lo)}{u}"
-    return f"a number {'below' if hi_open else 'at most'} {_fmt(hi)}{u}"
-
-
-def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
-    """What a field of type ``tp`` accepts, in words (for ``accepted``)."""
-    metadata: list[Any] = list(field.metadata) if field is not None else []
-    if typing.get_origin(tp) is typing.Annotated:  # e.g. the items of a list of bounded floats
-        for meta in typing.get_args(tp)[1:]:
-            metadata += getattr(meta, "metadata", [meta])
-    text = _number_text(metadata, unit_of(name))
-    if text:
-        return text
-    tp = _strip(tp)
-    if typing.get_origin(tp) is typing.Literal:
-        return " | ".join(orjson.dumps(v).decode() for v in typing.get_args(tp))
-    if _is_union(tp):
-        return " or ".join(describe(m) for m in typing.get_args(tp) if m is not type(None))
-    if _is_model(tp):
-        return "an object with " + ", ".join(tp.model_fields)
-    origin = typing.get_origin(tp)
-    if origin in (list, Sequence):
-        return "an array"
-    if tp is float or tp is int:
-        return "a number"
-    if tp is str:
-        return "a string"
-    if tp is bool:
-        return "true or false"
-    return "see the schema"
-
-
-@dataclass(slots=True)
-class _Located:
-    tokens: list[str | int]
-    tp: Any
-    field: FieldInfo | None
-    name: str
-    parent: Any
-
-
-def _locate(root: Any, loc: Sequence[str | int]) -> _Located:
-    """Follow pydantic's ``loc`` through the model: the pointer tokens and the field."""
-    at = _Located([], root, None, "", None)
-    for part in loc:
-        tp = _strip(at.tp)
-        if _is_union(tp):
-            members = typing.get_args(tp)
-            if isinstance(part, str) and not any(
-                _is_model(_strip(m)) and part in _strip(m).model_fields for m in members
-            ):
-                # a union member's tag (or name) in loc: not a key of the body
-                chosen = next(
-                    (
-                        m
-                        for m in members
-                        if _tag(m) == part or getattr(_strip(m), "__name__", "") == part
-                    ),
-                    None,
-                )
-                if chosen is not None:
-                    at.tp = chosen
-                continue
-            tp = next(
-                (
-                    _strip(m)
-                    for m in members
-                    if _is_model(_strip(m)) and part in _strip(m).model_fields
-                ),
-                tp,
-            )
-        at.tokens.append(part)
-        if isinstance(part, int):
-            args = typing.get_args(tp)
-            # an item keeps its list's name, for the unit of its accepted range
-            at.tp, at.field, at.parent = (args[0] if args else Any), None, None
-        elif _is_model(tp) and part in tp.model_fields:
-            f = tp.model_fields[part]
-            at.tp, at.field, at.name, at.parent = f.annotation, f, part, tp
-        else:
-            at.tp, at.field, at.name, at.parent = Any, None, str(part), tp
-    return at
-
-
-MESSAGES = {  # pydantic error type -> our message (None: keep pydantic's)
-    "missing": "is required",
-    "extra_forbidden": "is not a known field",
-    "finite_number": "must be a finite number (NaN and infinity are not accepted)",
-    "float_type": "must be a number",
-    "int_type": "must be an integer",
-    "string_type": "must be a string",
-    "model_type": "must be an object",
-    "model_attributes_type": "must be an object",
-    "dict_type": "must be an object",
-    "list_type": "must be an array",
-    "literal_error": "is not one of the accepted values",
-}
+def invalid_input_problem(exc: InvalidInput, prefix: str = "", where: str = "") -> dict[str, Any]:
+    """The problem for a core rejection: a validation error (422 validation-error) or a
+    task that cannot be analysed (422 invalid-task). ``where`` prefixes the detail."""
+    errors = invalid_input_error(exc, prefix)
+    if exc.kind == "validation":
+        return problem(VALIDATION, where + listed_detail(errors, exc.raised), errors)
+    return problem(INVALID_TASK, where + exc.message, errors)
 
 
 def validation_detail(listed: int, more: bool = False) -> str:
@@ -361,51 +180,6 @@ def listed_detail(errors: Sequence[Any], raised: int) -> str:
     """``validation_detail`` for ``errors``, listed out of the ``raised`` ones (pydantic's
     count): "more than" once the list has reached its cap with some left out."""
     return validation_detail(len(errors), len(errors) >= MAX_FIELD_ERRORS and raised > len(errors))
-
-
-def pydantic_errors(
-    errors: Iterable[Mapping[str, Any]],
-    root: Any,
-    prefix: Sequence[str | int] = (),
-    limit: int = MAX_FIELD_ERRORS,
-) -> list[dict[str, Any]]:
-    """Pydantic's errors (``loc`` relative to ``root``) as problem entries, at most ``limit``.
-
-    ``prefix`` is the pointer of ``root`` in the body (``("items", 3)`` for a batch item).
-    A ``ctx`` with ``field`` (set by our own model validators) names the field within
-    the located object; ``accepted`` in ``ctx`` overrides the derived text.
-    """
-    out: list[dict[str, Any]] = []
-    seen: set[tuple[str, str]] = set()
-    for err in errors:
-        if len(out) >= limit:
-            break
-        loc = list(err.get("loc", ()))
-        at = _locate(root, loc)
-        ctx = err.get("ctx") or {}
-        tokens: list[str | int] = [*prefix, *at.tokens]
-        etype = err.get("type", "")
-        if etype == "extra_forbidden":
-            accepted = (
-                "one of " + ", ".join(at.parent.model_fields)
-                if _is_model(at.parent)
-                else "no other fields"
-            )
-        elif "field" in ctx:
-            tokens.append(ctx["field"])
-            accepted = ctx.get("accepted", "see the schema")
-        else:
-            accepted = ctx.get("accepted") or describe(at.tp, at.name, at.field)
-        message = MESSAGES.get(etype) or str(err.get("msg", "is not valid"))
-        if etype in ("less_than_equal", "greater_than_equal", "less_than", "greater_than"):
-            inp = err.get("input")
-            message = f"{_fmt(inp) if isinstance(inp, int | float) else inp} is out of range"
-        pointer = join_pointer(*tokens)
-        if (pointer, message) in seen:
-            continue
-        seen.add((pointer, message))
-        out.append(field_error(pointer, message, accepted))
-    return out
 
 
 def _body_root(request: Request) -> Any:
@@ -427,35 +201,12 @@ async def screen_unknown_fields(request: Request) -> None:
     with every other error. Batch items get the same screening (routes/analyses.py).
     """
     model = _body_root(request)
-    if not _is_model(model) or not await request.body():
+    if not is_model(model) or not await request.body():
         return
     body = await request.json()  # parsed once already; the request keeps it
     errors = unknown_field_errors(model, body)
     if errors is not None:
         raise ProblemError(VALIDATION, validation_detail(len(errors), more=True), errors)
-
-
-def unknown_field_errors(
-    model: type[BaseModel], body: Any, prefix: tuple[str | int, ...] = ()
-) -> list[dict[str, Any]] | None:
-    """The first MAX_FIELD_ERRORS unknown top-level fields of ``body`` as ``errors``, if it
-    has more unknown fields than pydantic should be left to report one by one; else None.
-
-    ``prefix`` roots the pointers (a batch item's ``("items", i)``).
-    """
-    if not isinstance(body, dict) or len(body) <= len(model.model_fields) + MAX_FIELD_ERRORS:
-        return None
-    known = {field.alias or name for name, field in model.model_fields.items()}
-    accepted = "one of " + ", ".join(model.model_fields)
-    errors = []
-    for key in body:
-        if key not in known:
-            errors.append(
-                field_error(join_pointer(*prefix, key), MESSAGES["extra_forbidden"], accepted)
-            )
-            if len(errors) == MAX_FIELD_ERRORS:
-                break
-    return errors
 
 
 def request_validation_errors(
@@ -486,7 +237,7 @@ def request_validation_errors(
         if entry["pointer"] == "" and entry["message"] == "is required":
             entry["message"] = "a request body is required"
             entry["accepted"] = "a JSON object"
-        out.append(entry)
+        out.append(dict(entry))
     return out
 
 
@@ -527,9 +278,9 @@ async def _on_validation(request: Request, exc: Exception) -> Response:
 
 async def _on_invalid_input(request: Request, exc: Exception) -> Response:
     assert isinstance(exc, InvalidInput)
-    return _respond(
-        problem(INVALID_TASK, exc.message, [invalid_input_error(exc)], request.url.path)
-    )
+    body = invalid_input_problem(exc)
+    body["instance"] = request.url.path
+    return _respond(body)
 
 
 def internal_error_response(request: Request, exc: BaseException) -> Response:

@@ -1,6 +1,6 @@
 """Request examples for Swagger's example picker (and for the tests, which post them all).
 
-WE1–WE5 are MODEL.md §11's worked examples, translated from its prose; their expected
+WE1–WE5 are docs/model.md §11's worked examples, translated from its prose; their expected
 results are tabulated there. An example that should not answer 200 says so in
 ``x-expected-status``.
 """
@@ -165,30 +165,30 @@ ANALYSIS_EXAMPLES: dict[str, dict[str, Any]] = {
     ),
     "we1": _example(
         "WE1: standing erect, no load",
-        "MODEL.md §11 WE1: male P50, erect, arms hanging. L5/S1 compression ≈ 339 N.",
+        "docs/model.md §11 WE1: male P50, erect, arms hanging. L5/S1 compression ≈ 339 N.",
         WE1,
     ),
     "we2": _example(
         "WE2: stooping 60° with 10 kg in each hand",
-        "MODEL.md §11 WE2: female P50, flexion 30°, 98.1 N down in each hand. "
+        "docs/model.md §11 WE2: female P50, flexion 30°, 98.1 N down in each hand. "
         "L5/S1 compression ≈ 3392 N; the COP lies beyond the toes (unacceptable balance).",
         WE2,
     ),
     "we3": _example(
         "WE3: bent, twisted, one arm forward with 50 N",
-        "MODEL.md §11 WE3: male P95, flexion 70°, bend 10°, rotation 20°; right arm forward "
+        "docs/model.md §11 WE3: male P95, flexion 70°, bend 10°, rotation 20°; right arm forward "
         "holding 50 N; knees slightly flexed. L5/S1 compression ≈ 3248 N.",
         WE3,
     ),
     "we4": _example(
         "WE4: pushing forward with both hands",
-        "MODEL.md §11 WE4: female P5, erect, arms forward, each hand pushing with 100 N "
+        "docs/model.md §11 WE4: female P5, erect, arms forward, each hand pushing with 100 N "
         "(the force on the hand points backward). The rectus branch of the back model.",
         WE4,
     ),
     "we5": _example(
         "WE5: one-armed pull, standing on the right foot",
-        "MODEL.md §11 WE5: male P50, right arm out to the side, the hand pulled forward with "
+        "docs/model.md §11 WE5: male P50, right arm out to the side, the hand pulled forward with "
         "100 N; support on the right foot only.",
         WE5,
     ),
@@ -218,7 +218,7 @@ BATCH_EXAMPLES: dict[str, dict[str, Any]] = {
     ),
     "worked": _example(
         "The worked examples WE1–WE5",
-        "MODEL.md §11's five worked examples in one call.",
+        "docs/model.md §11's five worked examples in one call.",
         {"items": [WE1, WE2, WE3, WE4, WE5]},
     ),
 }

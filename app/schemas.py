@@ -1,47 +1,44 @@
-"""The HTTP shapes (pydantic v2): what the service accepts and what it answers.
+"""The HTTP shapes (pydantic v2) beyond the core's own input models.
 
-Requests are validated here, strictly: JSON numbers only, no NaN or infinity, no
-unknown fields; every range comes from :mod:`ssp_core.data.constants`. Responses are
-declared here for the schema only (the routes send the core's dicts as they are) and
-the tests validate real responses against them. Units are in every name that has
-one and in each field's ``x-unit``; vectors ``[x, y, z]`` are in the global frame of
-MODEL.md §1 (+X right, +Y forward, +Z up, origin on the floor between the ankles).
+Requests are the core's models (:mod:`ssp_core.task`: one set of rules for HTTP and
+Python), re-exported here for the routes. Responses are declared here for the schema
+only (the routes send what :mod:`ssp_core.encode` builds) and the tests validate real
+responses against them; the names of joints, muscles, verdicts, balance statuses and
+warnings come from the core's tuples, so schema and answers cannot drift apart. Units
+are in every name that has one and in each field's ``x-unit``; vectors ``[x, y, z]`` are
+in the global frame of docs/model.md §1 (+X right, +Y forward, +Z up, origin on the floor
+between the ankles).
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Discriminator,
-    Field,
-    PlainValidator,
-    RootModel,
-    Tag,
-    model_validator,
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, RootModel, create_model
+
+from ssp_core.encode import WARNING_ITEMS
+from ssp_core.limits import VERDICTS
+from ssp_core.linkage import JOINTS
+from ssp_core.lowback.schultz import MUSCLE_NAMES
+from ssp_core.results import BALANCE_STATUSES
+from ssp_core.task import (  # noqa: F401  (re-exported: the request bodies)
+    CustomLimits,
+    HandLoad,
+    HandLoads,
+    L4L5Load,
+    Options,
+    Posture,
+    Segment,
+    Side,
+    Subject,
+    Task,
+    Trunk,
+    TrunkSize,
 )
-from pydantic_core import PydanticCustomError
-
-from ssp_core.data import constants as K
 
 
-def _fmt(x: float) -> str:
-    return f"{x:g}"
-
-
-def quantity(rng: tuple[float, float], unit: str, text: str, **kw: Any) -> Any:
-    """A bounded input number: ``ge``/``le`` from ``rng``, its unit and range in words."""
-    lo, hi = rng
-    u = f" {unit}" if unit else ""
-    return Field(
-        ge=lo,
-        le=hi,
-        description=f"{text} Range {_fmt(lo)} to {_fmt(hi)}{u}.",
-        json_schema_extra={"x-unit": unit} if unit else None,
-        **kw,
-    )
+def _literal(names: tuple[str, ...]) -> Any:
+    return Literal[names]  # type: ignore[valid-type]
 
 
 def measured(unit: str, text: str, **kw: Any) -> Any:
@@ -53,10 +50,6 @@ def measured(unit: str, text: str, **kw: Any) -> Any:
     )
 
 
-class RequestModel(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
-
-
 class ResponseModel(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
@@ -64,237 +57,6 @@ class ResponseModel(BaseModel):
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 Point2 = Annotated[list[float], Field(min_length=2, max_length=2)]
-L4L5Force = Annotated[
-    list[Annotated[float, Field(ge=-K.L4L5_FORCE_LIMIT_N, le=K.L4L5_FORCE_LIMIT_N)]],
-    Field(min_length=3, max_length=3),
-]
-L4L5Moment = Annotated[
-    list[Annotated[float, Field(ge=-K.L4L5_MOMENT_LIMIT_NM, le=K.L4L5_MOMENT_LIMIT_NM)]],
-    Field(min_length=3, max_length=3),
-]
-
-
-# --- the task (request of POST /v1/analyses) ------------------------------------------------
-
-
-class Subject(RequestModel):
-    """Sex with either a population `percentile` or both `stature_m` and `mass_kg`."""
-
-    sex: Literal["male", "female"] = Field(description="Sex of the population or subject.")
-    percentile: float | None = quantity(
-        K.PERCENTILE_RANGE,
-        "",
-        "Population percentile of stature and body mass (3DSSPP population, MODEL.md §2); "
-        "give this or both stature_m and mass_kg.",
-        default=None,
-    )
-    stature_m: float | None = quantity(
-        K.STATURE_RANGE_M, "m", "Stature; with mass_kg, instead of percentile.", default=None
-    )
-    mass_kg: float | None = quantity(
-        K.MASS_RANGE_KG, "kg", "Body mass; with stature_m, instead of percentile.", default=None
-    )
-
-    @model_validator(mode="after")
-    def _one_form(self) -> Subject:
-        accepted = "percentile alone, or stature_m with mass_kg"
-        explicit = (self.stature_m is not None, self.mass_kg is not None)
-        if self.percentile is not None and any(explicit):
-            raise PydanticCustomError(
-                "subject_form",
-                "give either percentile or stature_m and mass_kg, not both",
-                {"field": "percentile", "accepted": accepted},
-            )
-        if self.percentile is None and not all(explicit):
-            missing = "mass_kg" if explicit[0] else "stature_m" if explicit[1] else "percentile"
-            raise PydanticCustomError(
-                "subject_form", "is required", {"field": missing, "accepted": accepted}
-            )
-        return self
-
-
-class Segment(RequestModel):
-    """Direction of an arm segment: elevation and azimuth (MODEL.md §3)."""
-
-    vertical_deg: float = quantity(
-        K.ARM_VERTICAL_RANGE_DEG,
-        "deg",
-        "Elevation e above the horizontal plane: -90 straight down, 0 horizontal, 90 straight up.",
-    )
-    horizontal_deg: float = quantity(
-        K.ARM_HORIZONTAL_RANGE_DEG,
-        "deg",
-        "Azimuth a of the horizontal projection, from this side's lateral direction toward "
-        "forward: 0 out to the side, 90 forward, 180 across the body, negative backward.",
-    )
-
-
-class Trunk(RequestModel):
-    """The hip-centre to shoulder-centre axis and the shoulder line (MODEL.md §3)."""
-
-    flexion_deg: float = quantity(
-        K.TRUNK_FLEXION_RANGE_DEG,
-        "deg",
-        "Flexion f: angle between the axis projected on the sagittal plane and forward "
-        "horizontal; 90 erect, 0 horizontal forward, above 90 leaning back.",
-    )
-    lateral_bend_deg: float = quantity(
-        K.LATERAL_BEND_RANGE_DEG,
-        "deg",
-        "Lateral bend b: angle between the axis and the sagittal plane, positive to the right.",
-    )
-    axial_rotation_deg: float = quantity(
-        K.AXIAL_ROTATION_RANGE_DEG,
-        "deg",
-        "Axial rotation r of the shoulder line about the axis, right-hand rule "
-        "(upright: counter-clockwise seen from above, right shoulder forward).",
-    )
-
-
-class Side(RequestModel):
-    """One side's arm segments and sagittal leg angles."""
-
-    upper_arm: Segment = Field(description="Shoulder to elbow.")
-    forearm: Segment = Field(description="Elbow to centre of grip.")
-    upper_leg_deg: float = quantity(
-        K.LEG_RANGE_DEG,
-        "deg",
-        "Angle of the knee-to-hip vector from forward horizontal toward up, seen from the "
-        "right; 90 standing, above 90 hips behind the knees (squat).",
-    )
-    lower_leg_deg: float = quantity(
-        K.LEG_RANGE_DEG,
-        "deg",
-        "Angle of the ankle-to-knee vector from forward horizontal toward up, seen from the "
-        "right; 90 standing, below 90 knees forward of the ankles.",
-    )
-
-
-class Posture(RequestModel):
-    """Michigan posture angles, fixed to the global planes and independent of each other."""
-
-    trunk: Trunk
-    right: Side
-    left: Side
-
-
-class HandLoad(RequestModel):
-    """The force acting on one hand: magnitude along (cos e cos a, cos e sin a, sin e)."""
-
-    magnitude_n: float = quantity(
-        (0.0, K.HAND_LOAD_MAX_N), "N", "Magnitude of the force on the hand (a held mass × g)."
-    )
-    vertical_deg: float = quantity(
-        K.HAND_LOAD_VERTICAL_RANGE_DEG,
-        "deg",
-        "Elevation e of the force: -90 straight down (holding a weight), 90 straight up.",
-    )
-    horizontal_deg: float = quantity(
-        K.HAND_LOAD_HORIZONTAL_RANGE_DEG,
-        "deg",
-        "Azimuth a of the force from +X (the subject's right) toward +Y (forward), the "
-        "same for both hands (not mirrored): 90 pulls the hand forward, -90 pushes it back.",
-    )
-
-
-class HandLoads(RequestModel):
-    """Loads on the hands; an absent (or null) hand carries no load."""
-
-    right: HandLoad | None = Field(default=None, description="Load on the right hand.")
-    left: HandLoad | None = Field(default=None, description="Load on the left hand.")
-
-
-class CustomLimits(RequestModel):
-    """Your own pair of compression limits."""
-
-    action_n: float = Field(
-        gt=0,
-        le=K.CUSTOM_LIMIT_MAX_N,
-        description="Action limit; below maximum_n. "
-        f"Above 0, at most {_fmt(K.CUSTOM_LIMIT_MAX_N)} N.",
-        json_schema_extra={"x-unit": "N"},
-    )
-    maximum_n: float = Field(
-        gt=0,
-        le=K.CUSTOM_LIMIT_MAX_N,
-        description="Maximum permissible limit; above action_n. "
-        f"Above 0, at most {_fmt(K.CUSTOM_LIMIT_MAX_N)} N.",
-        json_schema_extra={"x-unit": "N"},
-    )
-
-    @model_validator(mode="after")
-    def _ordered(self) -> CustomLimits:
-        if not self.action_n < self.maximum_n:
-            raise PydanticCustomError(
-                "limits_order",
-                "the action limit must be below the maximum limit",
-                {
-                    "field": "action_n",
-                    "accepted": f"0 < action_n < maximum_n <= {_fmt(K.CUSTOM_LIMIT_MAX_N)} N",
-                },
-            )
-        return self
-
-
-class TrunkSize(RequestModel):
-    """Trunk depth and width at L4/L5 for the Schultz–Andersson model (MODEL.md §7)."""
-
-    depth_m: float = quantity(K.TRUNK_DEPTH_RANGE_M, "m", "Trunk depth D_t at L4/L5.")
-    width_m: float = quantity(K.TRUNK_WIDTH_RANGE_M, "m", "Trunk width W_t at L4/L5.")
-
-
-def _limits_kind(value: Any) -> str | None:
-    if isinstance(value, str):
-        return "named"
-    if isinstance(value, dict | CustomLimits):
-        return "custom"
-    return None
-
-
-NIOSH_TEXT = "niosh = {:g}/{:g} N (NIOSH 1981)".format(*K.NIOSH_LIMITS_N)
-THREEDSSPP_TEXT = "3dsspp = {:g}/{:g} N (the 3DSSPP program)".format(*K.THREEDSSPP_LIMITS_N)
-
-LimitsChoice = Annotated[
-    Annotated[Literal["niosh", "3dsspp"], Tag("named")] | Annotated[CustomLimits, Tag("custom")],
-    Discriminator(
-        _limits_kind,
-        custom_error_type="limits_type",
-        custom_error_message="must be a limits name or an object",
-        custom_error_context={"accepted": '"niosh" | "3dsspp" | {"action_n", "maximum_n"}'},
-    ),
-]
-
-
-class Options(RequestModel):
-    """How to analyse; every option has a default."""
-
-    limits: LimitsChoice = Field(
-        default="niosh",
-        description="Compression limits (action, maximum) for the verdicts: "
-        f"{NIOSH_TEXT}, {THREEDSSPP_TEXT}, or your own pair.",
-    )
-    trunk: TrunkSize | None = Field(
-        default=None,
-        description="Trunk size at L4/L5; absent = scaled from the subject's stature and mass.",
-    )
-    intensity_cap_n_per_cm2: float = quantity(
-        K.INTENSITY_CAP_RANGE_N_PER_CM2,
-        "N/cm²",
-        "Largest muscle stress of the L4/L5 minimum-compression solution (σ_max).",
-        default=K.INTENSITY_CAP_DEFAULT_N_PER_CM2,
-    )
-    support: Literal["both", "right", "left"] = Field(
-        default="both", description="Which feet stand on the ground."
-    )
-
-
-class Task(RequestModel):
-    """One task: a subject in a posture holding loads. `POST /v1/analyses`."""
-
-    subject: Subject
-    posture: Posture
-    hand_loads: HandLoads | None = Field(default=None, description="Absent = no hand loads.")
-    options: Options | None = Field(default=None, description="Absent = every default.")
 
 
 def _as_given(value: Any) -> Any:
@@ -305,8 +67,10 @@ def _as_given(value: Any) -> Any:
 DeferredTask = Annotated[Any, PlainValidator(_as_given, json_schema_input_type=Task)]
 
 
-class Batch(RequestModel):
+class Batch(BaseModel):
     """Many tasks; each item is validated and answered on its own."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
     items: list[DeferredTask] = Field(
         description="The tasks, at most 10 000 by default (the service's SSP_BATCH_MAX_ITEMS). "
@@ -314,33 +78,12 @@ class Batch(RequestModel):
     )
 
 
-class L4L5Load(RequestModel):
-    """The L4/L5 load in the local frame of MODEL.md §7: (lateral right, anterior, axial up)."""
-
-    force_n: L4L5Force = measured(
-        "N",
-        "Resultant force at L4/L5 of everything above it (MODEL.md §1), local frame "
-        "[lateral, anterior, axial]; an upright trunk carrying 450 N is [0, 0, -450]. "
-        f"Each component from {-K.L4L5_FORCE_LIMIT_N:g} to {K.L4L5_FORCE_LIMIT_N:g} N.",
-    )
-    moment_nm: L4L5Moment = measured(
-        "N·m",
-        "Resultant moment at L4/L5 about the joint centre, local frame [lateral, anterior, "
-        "axial]; a forward-held load gives a negative lateral component (flexing). "
-        f"Each component from {-K.L4L5_MOMENT_LIMIT_NM:g} to {K.L4L5_MOMENT_LIMIT_NM:g} N·m.",
-    )
-    trunk: TrunkSize
-    intensity_cap_n_per_cm2: float = quantity(
-        K.INTENSITY_CAP_RANGE_N_PER_CM2,
-        "N/cm²",
-        "Largest muscle stress of the minimum-compression solution (σ_max).",
-        default=K.INTENSITY_CAP_DEFAULT_N_PER_CM2,
-    )
-
-
 # --- the analysis (response) ---------------------------------------------------------------
 
-Verdict = Literal["below_action_limit", "above_action_limit", "above_maximum_permissible_limit"]
+if TYPE_CHECKING:  # the names are the core's, known at run time only
+    Verdict = str
+else:
+    Verdict = _literal(VERDICTS)
 VERDICT_TEXT = (
     "Compression against the limits: below the action limit; between the two "
     "(hazardous for some workers); above the maximum permissible limit (hazardous for most)."
@@ -355,35 +98,26 @@ class SubjectOut(ResponseModel):
 
 
 class JointLoad(ResponseModel):
-    """A joint centre and the load on it (MODEL.md §1: of the part beyond the joint)."""
+    """A joint centre and the load on it (docs/model.md §1: of the part beyond the joint)."""
 
     position_m: Vec3 = measured("m", "Joint centre [x, y, z], global frame.")
     force_n: Vec3 = measured("N", "Resultant force [x, y, z] of the far side, global frame.")
     moment_nm: Vec3 = measured("N·m", "Resultant moment [x, y, z] about the joint centre.")
 
 
-class Joints(ResponseModel):
-    """Every joint of the link model."""
-
-    right_hand: JointLoad
-    right_elbow: JointLoad
-    right_shoulder: JointLoad
-    left_hand: JointLoad
-    left_elbow: JointLoad
-    left_shoulder: JointLoad
-    l4l5: JointLoad
-    l5s1: JointLoad
-    hip_center: JointLoad
-    right_hip: JointLoad
-    right_knee: JointLoad
-    right_ankle: JointLoad
-    left_hip: JointLoad
-    left_knee: JointLoad
-    left_ankle: JointLoad
+if TYPE_CHECKING:
+    Joints = ResponseModel
+else:
+    Joints = create_model(
+        "Joints",
+        __base__=ResponseModel,
+        __doc__="Every joint of the link model.",
+        **{name: (JointLoad, ...) for name in JOINTS},
+    )
 
 
 class L5S1(ResponseModel):
-    """Chaffin's sagittal back model at L5/S1 (MODEL.md §6)."""
+    """Chaffin's sagittal back model at L5/S1 (docs/model.md §6)."""
 
     compression_n: float = measured("N", "Disc compression (positive presses the disc).")
     shear_anterior_n: float = measured("N", "Shear along the disc, positive: upper body forward.")
@@ -401,19 +135,19 @@ class L5S1(ResponseModel):
     verdict: Verdict = Field(description=VERDICT_TEXT)
 
 
-class Muscles(ResponseModel):
-    """Force of each muscle equivalent (MODEL.md §7); null if the solver failed."""
+def _muscle_title(name: str) -> str:
+    return name.replace("_", " ").capitalize() + "."
 
-    right_erector_spinae: float | None = measured("N", "Right erector spinae.")
-    right_rectus_abdominis: float | None = measured("N", "Right rectus abdominis.")
-    right_internal_oblique: float | None = measured("N", "Right internal oblique.")
-    right_external_oblique: float | None = measured("N", "Right external oblique.")
-    right_latissimus_dorsi: float | None = measured("N", "Right latissimus dorsi.")
-    left_erector_spinae: float | None = measured("N", "Left erector spinae.")
-    left_rectus_abdominis: float | None = measured("N", "Left rectus abdominis.")
-    left_internal_oblique: float | None = measured("N", "Left internal oblique.")
-    left_external_oblique: float | None = measured("N", "Left external oblique.")
-    left_latissimus_dorsi: float | None = measured("N", "Left latissimus dorsi.")
+
+if TYPE_CHECKING:
+    Muscles = ResponseModel
+else:
+    Muscles = create_model(
+        "Muscles",
+        __base__=ResponseModel,
+        __doc__="Force of each muscle equivalent (docs/model.md §7); null if the solver failed.",
+        **{name: (float | None, measured("N", _muscle_title(name))) for name in MUSCLE_NAMES},
+    )
 
 
 class Solution(ResponseModel):
@@ -436,7 +170,7 @@ class Solution(ResponseModel):
 
 
 class LoadLocal(ResponseModel):
-    """The L4/L5 load (MODEL.md §1) in the local frame; what POST /v1/lowback/l4l5 takes."""
+    """The L4/L5 load (docs/model.md §1) in the local frame; what POST /v1/lowback/l4l5 takes."""
 
     force_n: Vec3 = measured("N", "Force [lateral, anterior, axial].")
     moment_nm: Vec3 = measured("N·m", "Moment [lateral, anterior, axial].")
@@ -448,7 +182,7 @@ class TrunkUsed(ResponseModel):
 
 
 class L4L5(ResponseModel):
-    """The Schultz–Andersson five-muscle-pair model at L4/L5 (MODEL.md §7)."""
+    """The Schultz–Andersson five-muscle-pair model at L4/L5 (docs/model.md §7)."""
 
     min_intensity: Solution = Field(description="Minimum intensity (the headline result).")
     min_compression: Solution = Field(description="Minimum compression.")
@@ -481,7 +215,7 @@ class Feet(ResponseModel):
 
 
 class Ground(ResponseModel):
-    """The ground reaction (MODEL.md §5)."""
+    """The ground reaction (docs/model.md §5)."""
 
     reaction_n: Vec3 = measured("N", "Total ground reaction [x, y, z].")
     free_moment_nm: float = measured("N·m", "Free vertical moment T_z.")
@@ -494,9 +228,9 @@ class LoadShare(ResponseModel):
 
 
 class Balance(ResponseModel):
-    """Balance (MODEL.md §9)."""
+    """Balance (docs/model.md §9)."""
 
-    status: Literal["acceptable", "critical", "unacceptable"] = Field(
+    status: _literal(BALANCE_STATUSES) = Field(  # type: ignore[valid-type]
         description="COP inside the stability region: acceptable; inside the support "
         "polygon only: critical; outside: unacceptable."
     )
@@ -520,23 +254,16 @@ class Balance(ResponseModel):
 
 
 class Equilibrium(ResponseModel):
-    """The equilibrium audit (MODEL.md §10)."""
+    """The equilibrium audit (docs/model.md §10)."""
 
     max_force_residual_n: float = measured("N", "Largest force residual over the free bodies.")
     max_moment_residual_nm: float = measured("N·m", "Largest moment residual.")
 
 
 class PostureWarning(ResponseModel):
-    """A posture the model can analyse but that deserves a second look (MODEL.md §3)."""
+    """A posture the model can analyse but that deserves a second look (docs/model.md §3)."""
 
-    code: Literal[
-        "elbow_angle_small",
-        "knee_flexion_large",
-        "knee_hyperextended",
-        "lateral_bend_large",
-        "axial_rotation_large",
-        "trunk_flexion_large",
-    ]
+    code: _literal(tuple(dict.fromkeys(w["code"] for w in WARNING_ITEMS)))  # type: ignore[valid-type]
     message: str
     field: str = Field(description="JSON pointer into the task to the field concerned.")
 
@@ -625,7 +352,7 @@ class Sexes(ResponseModel):
 
 
 class PopulationTable(ResponseModel):
-    """Stature and body mass at P5, P50, P95 (MODEL.md §2)."""
+    """Stature and body mass at P5, P50, P95 (docs/model.md §2)."""
 
     source: str
     distribution: str = Field(description="How other percentiles are derived.")
@@ -672,7 +399,7 @@ class Dimensions(ResponseModel):
 
 
 class SegmentTable(ResponseModel):
-    """The link model's segments (MODEL.md §2)."""
+    """The link model's segments (docs/model.md §2)."""
 
     source: str
     note: str
@@ -706,7 +433,7 @@ class MuscleSet(ResponseModel):
 
 
 class MuscleTable(ResponseModel):
-    """The Schultz–Andersson muscle equivalents (MODEL.md §7)."""
+    """The Schultz–Andersson muscle equivalents (docs/model.md §7)."""
 
     source: str
     reference_trunk: ReferenceTrunk

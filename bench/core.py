@@ -12,7 +12,7 @@ import gc
 import statistics
 import time
 
-from ssp_core import ParallelAnalyzer, Task, analyze, analyze_many
+from ssp_core import ParallelAnalyzer, Task, analyze, analyze_batch, encode
 from ssp_core.lowback import schultz
 
 from .tasks import FLOOR_LIFT, random_valid_tasks
@@ -58,7 +58,7 @@ def batch_rate(tasks: list[dict], analyzer: ParallelAnalyzer | None = None) -> f
     gc.collect()
     t0 = time.perf_counter()
     if analyzer is None:
-        analyze_many([Task.from_dict(t) for t in tasks])
+        encode.analyses(analyze_batch([Task.from_dict(t) for t in tasks]))
     else:
         analyzer.map_dicts(tasks)
     return len(tasks) / (time.perf_counter() - t0)
@@ -78,7 +78,8 @@ def main() -> None:
     singles, floors, ratios = [], [], []
     n_solves = 0
     for _ in range(rounds):
-        s_us = _median_us(lambda: analyze(task), repeats // rounds)
+        # as the service answers: the analysis and its JSON shape
+        s_us = _median_us(lambda: encode.analysis(analyze(task)), repeats // rounds)
         f_us, n_solves = solver_floor_us(task, repeats // rounds)
         singles.append(s_us)
         floors.append(f_us)

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ssp_core import InvalidInput, Task, analyze_many
+from ssp_core import Task, analyze_batch
 
 
 def random_task(rng: np.random.Generator) -> dict[str, Any]:
@@ -56,8 +56,8 @@ def random_valid_tasks(n: int, seed: int = 2026) -> list[dict[str, Any]]:
     out: list[dict[str, Any]] = []
     while len(out) < n:
         batch = [random_task(rng) for _ in range(n - len(out))]
-        results = analyze_many([Task.from_dict(t) for t in batch])
-        out += [t for t, r in zip(batch, results, strict=True) if not isinstance(r, InvalidInput)]
+        ok = analyze_batch([Task.from_dict(t) for t in batch]).ok.tolist()
+        out += [t for t, valid in zip(batch, ok, strict=True) if valid]
     return out
 
 

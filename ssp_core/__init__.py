@@ -2,23 +2,30 @@
 
 The public surface:
 
-- :class:`~ssp_core.model.Task` (and its parts) — the input, checked when built;
-  ``Task.from_dict`` reads the JSON shape of the HTTP API.
-- :func:`analyze` — one task to one analysis (a JSON-ready ``dict`` whose names are
-  those of the HTTP API); raises :class:`InvalidInput`.
-- :func:`analyze_many` — many tasks through the same array pipeline; each item is
-  its analysis or its own :class:`InvalidInput`.
-- :class:`ParallelAnalyzer` — ``analyze_many`` over several processes, for large batches.
+- :class:`Task` (and its parts, :mod:`ssp_core.task`) — the input, one set of rules;
+  ``Task.from_dict`` reads the JSON shape of the HTTP API and, like the service, lists
+  every bad field in one :class:`InvalidInput`.
+- :func:`analyze` — one task (or its dict) to a typed :class:`Analyses` of one;
+  :func:`analyze_batch` — many validated tasks through the same array pipeline, each
+  quantity an array over the batch, each task's error (if any) in ``errors``.
+- :mod:`ssp_core.encode` — a typed result to the JSON shape of the HTTP API.
+- :class:`ParallelAnalyzer` — ``analyze_batch`` over several processes, for large batches.
 - :func:`l4l5_distribution` — the Schultz L4/L5 muscle model alone.
-- :func:`reference_tables` — the population and segment tables in use.
+- :func:`reference_tables` — the population, segment and muscle tables in use.
+
+The model itself is explained in docs/model.md, section by section as the modules are.
 """
 
-from .analysis import analyze, analyze_many, l4l5_distribution, reference_tables, warm_up
-from .errors import InvalidInput, SspError
-from .model import (
+from . import encode
+from .analysis import analyze, analyze_batch, l4l5_distribution, reference_tables, warm_up
+from .errors import FieldError, InvalidInput, SspError
+from .parallel import ParallelAnalyzer
+from .results import Analyses
+from .task import (
+    CustomLimits,
     HandLoad,
     HandLoads,
-    Limits,
+    L4L5Load,
     Options,
     Posture,
     Segment,
@@ -28,13 +35,15 @@ from .model import (
     Trunk,
     TrunkSize,
 )
-from .parallel import ParallelAnalyzer
 
 __all__ = [
+    "Analyses",
+    "CustomLimits",
+    "FieldError",
     "HandLoad",
     "HandLoads",
     "InvalidInput",
-    "Limits",
+    "L4L5Load",
     "Options",
     "ParallelAnalyzer",
     "Posture",
@@ -46,7 +55,8 @@ __all__ = [
     "Trunk",
     "TrunkSize",
     "analyze",
-    "analyze_many",
+    "analyze_batch",
+    "encode",
     "l4l5_distribution",
     "reference_tables",
     "warm_up",

@@ -1,14 +1,18 @@
-"""The pipeline: tasks -> analyses, written once for arrays.
+"""The pipeline: tasks -> typed batch results (:class:`~ssp_core.results.Analyses`).
 
-A single task is a batch of one. Geometry, statics, Chaffin's model and the verdicts
-run vectorised over the batch; only the Schultz programs (one Clarabel solver call per
-program) and the small balance polygons loop per task.
+Written once, for arrays: a single task is a batch of one. The stages follow
+docs/model.md: anthropometry and posture (§2, §3) -> link model (§4) -> statics (§5) ->
+Chaffin at L5/S1 (§6) -> Schultz at L4/L5 (§7) -> limits (§8) -> balance (§9). Geometry,
+statics, Chaffin's model and the verdicts run vectorised over the batch; only the Schultz
+programs (one Clarabel call per program) and the small balance polygons loop per task.
+Nothing here builds the JSON shape: that is :mod:`ssp_core.encode`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import typing
+from collections.abc import Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -18,40 +22,19 @@ from . import gcpause, linkage, statics
 from .anthropometry import Bodies, from_percentile, population_table
 from .data import constants as K
 from .errors import InvalidInput
-from .limits import VERDICTS, verdict_codes
-from .linkage import ANKLES, JOINTS
+from .limits import verdict_codes
+from .linkage import ANKLES, JOINTS, SIDES
 from .lowback import chaffin, schultz
-from .model import Task, TrunkSize, check_range
-from .posture import (
-    LEFT,
-    RIGHT,
-    WARNING_MESSAGES,
-    WARNINGS,
-    leg_direction,
-    limb_direction,
-    warning_flags,
-)
+from .posture import LEFT, RIGHT, leg_direction, limb_direction, warning_flags
+from .results import BALANCE_STATUSES, L4L5, Analyses, Balance, Ground, L4L5Solutions
+from .task import L4L5Load, Task
 from .vec import cross, dot, norm
 
-SIDES = ("right", "left")
 # Tasks vectorised together. Larger chunks gain nothing per task and their arrays leave
 # the caches: 10 000 tasks took 553 µs a task in one chunk, 489 µs in chunks of 256.
 CHUNK = 256
 # the right foot's share of the ground reaction for each support (NaN: from the COP)
 _FORCED_SHARE = {"both": math.nan, "right": 1.0, "left": 0.0}
-# each warning as reported (code, message, field), in the columns of warning_flags
-_WARNING_ITEMS = tuple(
-    {"code": code, "message": WARNING_MESSAGES[code].format(thr), "field": ptr}
-    for code, ptr, thr in WARNINGS
-)
-
-
-def _num(x: float) -> float | None:
-    return x if math.isfinite(x) else None
-
-
-def _vec(a: Sequence[float]) -> list[float | None]:
-    return [v if math.isfinite(v) else None for v in a]
 
 
 class _Inputs(NamedTuple):
@@ -71,7 +54,7 @@ _NO_LOAD = (0.0, 0.0, 0.0)
 
 def _numbers(t: Task) -> tuple[float, ...]:
     """One task's numbers, in the columns _stack reads (the slices below)."""
-    p, loads, opts = t.posture, t.hand_loads, t.options
+    p, loads, opts = t.posture, t.loads, t.settings
     tr, r, l = p.trunk, p.right, p.left  # noqa: E741
     hr, hl = loads.right, loads.left
     right = _NO_LOAD if hr is None else (hr.magnitude_n, hr.vertical_deg, hr.horizontal_deg)
@@ -84,7 +67,7 @@ def _numbers(t: Task) -> tuple[float, ...]:
         l.upper_arm.horizontal_deg, l.forearm.horizontal_deg, right[2], left[2],
         r.upper_leg_deg, r.lower_leg_deg, l.upper_leg_deg, l.lower_leg_deg,
         right[0], left[0],
-        opts.intensity_cap_n_per_cm2, opts.limits.action_n, opts.limits.maximum_n,
+        opts.intensity_cap_n_per_cm2, *opts.limits_n,
         _FORCED_SHARE[opts.support],
     )  # fmt: skip
 
@@ -122,8 +105,9 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
     )
     depth, width = schultz.reference_trunk(stature, mass)
     for i, t in enumerate(tasks):
-        if t.options.trunk is not None:
-            depth[i], width[i] = t.options.trunk.depth_m, t.options.trunk.width_m
+        trunk = t.settings.trunk
+        if trunk is not None:
+            depth[i], width[i] = trunk.depth_m, trunk.width_m
     return _Inputs(
         bodies=Bodies(stature, mass),
         posture=linkage.PostureArrays(
@@ -144,19 +128,6 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
     )
 
 
-def _solution(d: schultz.Distribution) -> dict[str, Any]:
-    return {
-        "compression_n": _num(d.compression_n),
-        "shear_anterior_n": _num(d.shear_anterior_n),
-        "shear_lateral_n": _num(d.shear_lateral_n),
-        "intensity_n_per_cm2": _num(d.intensity_n_per_cm2),
-        "exceeds_capacity": d.exceeds_capacity,
-        "status": "solved" if d.status in ("Solved", "AlmostSolved") else "solver_failed",
-        "solver_status": d.status,
-        "muscles_n": dict(zip(schultz.MUSCLE_NAMES, _vec(d.muscles_n.tolist()), strict=True)),
-    }
-
-
 def _lift_off_error(bw: float, rz: float) -> InvalidInput:
     return InvalidInput(
         "/hand_loads",
@@ -166,212 +137,238 @@ def _lift_off_error(bw: float, rz: float) -> InvalidInput:
     )
 
 
-def analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
-    """Analyse ``tasks``; each item is its analysis (a JSON-ready dict) or its InvalidInput."""
-    if len(tasks) <= 1:
-        return _analyze_many(tasks)
-    out: list[dict[str, Any] | InvalidInput] = []
-    with gcpause.paused():  # the results hold no cycles (see gcpause)
-        for start in range(0, len(tasks), CHUNK):
-            out.extend(_analyze_many(tasks[start : start + CHUNK]))
-    return out
-
-
-def _analyze_many(tasks: Sequence[Task]) -> list[dict[str, Any] | InvalidInput]:
-    if not tasks:
-        return []
-    inp = _stack(tasks)
-    bodies, post = inp.bodies, inp.posture
-    link = linkage.build(bodies, post)
-    st = statics.solve(bodies, link, inp.hand_force_n, inp.forced_share_right)
-    leg = post.leg_deg
-    mean_thigh = 0.5 * (leg[:, 0] + leg[:, 2])
-    F5, M5 = st.joint("l5s1")
-    F4, M4 = st.joint("l4l5")
-    l5 = chaffin.solve(
-        F5,
-        M5,
-        link.pelvic_rotation_deg,
-        st.joint("hip_center")[1][:, 0],
-        chaffin.hip_flexion_deg(mean_thigh, post.flexion_deg),
-    )
-
-    # L4/L5 local frame (§7): axial n, lateral l (shoulder line less its n part), anterior a.
+def _l4l5_local_load(link: linkage.Linkage, st: statics.Statics) -> tuple[np.ndarray, np.ndarray]:
+    """The L4/L5 load (§1) on the local axes of §7: axial n, lateral l (the shoulder line
+    less its n part), anterior a = n x l. Each (n, 3)."""
     n_ax = link.point("shoulder_center") - link.point("l4l5")
     n_ax /= norm(n_ax)[:, None]
     line = link.shoulder_line
     l_ax = line - dot(line, n_ax)[:, None] * n_ax
     l_ax /= norm(l_ax)[:, None]
-    frame = np.empty((len(tasks), 3, 3))  # (n, axes l a n, components)
+    frame = np.empty((len(n_ax), 3, 3))  # (n, axes l a n, components)
     frame[:, 0], frame[:, 1], frame[:, 2] = l_ax, cross(n_ax, l_ax), n_ax
-    FM4 = np.empty((len(tasks), 3, 2))
+    F4, M4 = st.joint("l4l5")
+    FM4 = np.empty((len(n_ax), 3, 2))
     FM4[:, :, 0], FM4[:, :, 1] = F4, M4
     load = frame @ FM4  # (n, axes, force / moment)
+    return load[:, :, 0], load[:, :, 1]
 
-    bw = bodies.body_weight_n
-    flags = warning_flags(post.trunk_deg, post.arm_dir, leg).tolist()
-    l5_code = verdict_codes(l5.compression_n, inp.action_n, inp.maximum_n)
 
-    # Plain Python lists once for the whole batch: indexing them is cheaper than numpy.
-    L = {name: getattr(l5, name).tolist() for name in l5._fields}
-    pos = link.points[:, : len(JOINTS)].tolist()
-    frc, mom = st.force_n.tolist(), st.moment_nm.tolist()
-    R = st.reaction_n.tolist()
-    cop = st.cop_m.tolist()
-    cog = st.cog_m.tolist()
-    Tz = st.free_moment_nm.tolist()
-    shares = st.share.tolist()
-    fpt = st.foot_point_m.tolist()
+def _solutions(ds: Sequence[schultz.Distribution]) -> L4L5Solutions:
+    n = len(ds)
+    nums = np.array(
+        [
+            (
+                d.compression_n,
+                d.shear_anterior_n,
+                d.shear_lateral_n,
+                d.intensity_n_per_cm2,
+                d.max_moment_residual_nm,
+            )
+            for d in ds
+        ],
+        dtype=float,
+    ).reshape(n, 5)
+    return L4L5Solutions(
+        compression_n=nums[:, 0],
+        shear_anterior_n=nums[:, 1],
+        shear_lateral_n=nums[:, 2],
+        intensity_n_per_cm2=nums[:, 3],
+        exceeds_capacity=np.array([d.exceeds_capacity for d in ds], dtype=bool),
+        solved=np.array([d.status in schultz.SOLVED for d in ds], dtype=bool),
+        solver_status=tuple(d.status for d in ds),
+        muscles_n=np.array([d.muscles_n for d in ds], dtype=float).reshape(n, schultz.N_MUSCLES),
+        max_moment_residual_nm=nums[:, 4],
+    )
+
+
+def schultz_stage(
+    force_local_n: np.ndarray,
+    moment_local_nm: np.ndarray,
+    depth_m: np.ndarray,
+    width_m: np.ndarray,
+    cap: np.ndarray,
+    body_weight_n: np.ndarray,
+    skip: np.ndarray,
+) -> tuple[L4L5Solutions, L4L5Solutions]:
+    """Both L4/L5 solutions (§7) of every task not in ``skip`` (those get NaN)."""
+    mi: list[schultz.Distribution] = []
+    mc: list[schultz.Distribution] = []
+    F, M = force_local_n.tolist(), moment_local_nm.tolist()
+    d, w, c, bw = depth_m.tolist(), width_m.tolist(), cap.tolist(), body_weight_n.tolist()
+    for i, skipped in enumerate(skip.tolist()):
+        if skipped:
+            a = b = schultz.NOT_SOLVED
+        else:
+            a, b = schultz.distribute(np.array(F[i]), np.array(M[i]), d[i], w[i], c[i], bw[i])
+        mi.append(a)
+        mc.append(b)
+    return _solutions(mi), _solutions(mc)
+
+
+def balance_stage(
+    bodies: Bodies, link: linkage.Linkage, st: statics.Statics, feet_down: Sequence[tuple[str, ...]]
+) -> Balance:
+    """Balance (§9) of every task: support polygon, stability region, status, margin."""
     ank = link.points[:, ANKLES, :2].tolist()
+    cop = st.cop_m.tolist()
     H = bodies.stature_m.tolist()
-    mass = bodies.mass_kg.tolist()
-    bwl = bw.tolist()
     heel = bodies.dimension_m("heel_behind_ankle").tolist()
     toe = bodies.dimension_m("toe_in_front_of_ankle").tolist()
     half_w = (0.5 * bodies.dimension_m("foot_breadth")).tolist()
-    lF, lM = load[:, :, 0].tolist(), load[:, :, 1].tolist()
-    depth, width, cap = inp.depth_m.tolist(), inp.width_m.tolist(), inp.cap.tolist()
-    res_F, res_M = st.max_force_residual_n.tolist(), st.max_moment_residual_nm.tolist()
-    lifted = st.lifted.tolist()
-    action, maximum = inp.action_n.tolist(), inp.maximum_n.tolist()
-
-    out: list[dict[str, Any] | InvalidInput] = []
-    for i, task in enumerate(tasks):
-        if lifted[i]:
-            out.append(_lift_off_error(bwl[i], R[i][2]))
-            continue
-        mi, mc = schultz.distribute(
-            np.array(lF[i]), np.array(lM[i]), depth[i], width[i], cap[i], bwl[i]
+    status, margin, polygons, regions = [], [], [], []
+    for i, down in enumerate(feet_down):
+        b = balance_mod.assess(
+            dict(zip(SIDES, ank[i], strict=True)), down, heel[i], toe[i], half_w[i], cop[i], H[i]
         )
-        feet_down = SIDES if task.options.support == "both" else (task.options.support,)
-        bal = balance_mod.assess(
-            dict(zip(SIDES, ank[i], strict=True)),
-            feet_down,
-            heel[i],
-            toe[i],
-            half_w[i],
-            cop[i],
-            H[i],
-        )
-        share = dict(zip(SIDES, shares[i], strict=True))
-        feet = {
-            s: {
-                "force_n": [share[s] * r for r in R[i]],
-                "point_m": fpt[i][k],
-                "free_moment_nm": share[s] * Tz[i],
-            }
-            for k, s in enumerate(SIDES)
-        }
-        horiz = math.hypot(R[i][0], R[i][1])
-        l4_c = mi.compression_n
-        l4_code = (
-            -1
-            if not math.isfinite(l4_c)
-            else (0 if l4_c < action[i] else 1 if l4_c <= maximum[i] else 2)
-        )
-        out.append(
-            {
-                "subject": {
-                    "sex": task.subject.sex,
-                    "percentile": task.subject.percentile,
-                    "stature_m": H[i],
-                    "mass_kg": mass[i],
-                },
-                "joints": {
-                    j: {"position_m": p, "force_n": f, "moment_nm": m}
-                    for j, p, f, m in zip(JOINTS, pos[i], frc[i], mom[i], strict=True)
-                },
-                "low_back": {
-                    "l5s1": {
-                        "compression_n": L["compression_n"][i],
-                        "shear_anterior_n": L["shear_anterior_n"][i],
-                        "shear_lateral_n": L["shear_lateral_n"][i],
-                        "erector_force_n": L["erector_force_n"][i],
-                        "rectus_force_n": L["rectus_force_n"][i],
-                        "abdominal_force_n": L["abdominal_force_n"][i],
-                        "abdominal_pressure_pa": L["abdominal_pressure_pa"][i],
-                        "extension_moment_nm": L["extension_moment_nm"][i],
-                        "lateral_bending_moment_nm": L["lateral_bending_moment_nm"][i],
-                        "twisting_moment_nm": L["twisting_moment_nm"][i],
-                        "disc_tilt_deg": L["disc_tilt_deg"][i],
-                        "verdict": VERDICTS[int(l5_code[i])],
-                    },
-                    "l4l5": {
-                        "min_intensity": _solution(mi),
-                        "min_compression": _solution(mc),
-                        "verdict": VERDICTS[l4_code] if l4_code >= 0 else None,
-                        "load_local": {"force_n": lF[i], "moment_nm": lM[i]},
-                        "trunk": {"depth_m": depth[i], "width_m": width[i]},
-                    },
-                },
-                "limits": {"action_n": action[i], "maximum_n": maximum[i]},
-                "ground": {"reaction_n": R[i], "free_moment_nm": Tz[i], "feet": feet},
-                "balance": {
-                    "status": bal.status,
-                    "center_of_pressure_m": cop[i],
-                    "center_of_gravity_m": cog[i],
-                    "support_polygon_m": [list(p) for p in bal.support_polygon_m],
-                    "stability_region_m": [list(p) for p in bal.stability_region_m],
-                    "margin_m": _num(bal.margin_m),
-                    "load_share": share,
-                    "friction_required": horiz / R[i][2],
-                },
-                "equilibrium": {
-                    "max_force_residual_n": max(
-                        res_F[i], mi.max_force_residual_n, mc.max_force_residual_n
-                    ),
-                    "max_moment_residual_nm": max(
-                        res_M[i], mi.max_moment_residual_nm, mc.max_moment_residual_nm
-                    ),
-                },
-                "warnings": [
-                    dict(_WARNING_ITEMS[k]) for k, raised in enumerate(flags[i]) if raised
-                ],
-            }
-        )
-    return out
+        status.append(BALANCE_STATUSES.index(b.status))
+        margin.append(b.margin_m)
+        polygons.append(np.array(b.support_polygon_m, dtype=float).reshape(-1, 2))
+        regions.append(np.array(b.stability_region_m, dtype=float).reshape(-1, 2))
+    R = st.reaction_n
+    return Balance(
+        status=np.array(status, dtype=np.int8),
+        center_of_pressure_m=st.cop_m,
+        center_of_gravity_m=st.cog_m,
+        margin_m=np.array(margin, dtype=float),
+        friction_required=np.hypot(R[:, 0], R[:, 1]) / R[:, 2],
+        support_polygon_m=tuple(polygons),
+        stability_region_m=tuple(regions),
+    )
 
 
-def analyze(task: Task) -> dict[str, Any]:
-    """Analyse one task (a batch of one). Raises InvalidInput if the task is invalid."""
-    (result,) = analyze_many([task])
-    if isinstance(result, InvalidInput):
-        raise result
+def _analyze_chunk(tasks: Sequence[Task]) -> Analyses:
+    inp = _stack(tasks)
+    bodies, post = inp.bodies, inp.posture
+    link = linkage.build(bodies, post)  # §4
+    st = statics.solve(bodies, link, inp.hand_force_n, inp.forced_share_right)  # §5
+    leg = post.leg_deg
+    F5, M5 = st.joint("l5s1")
+    l5 = chaffin.solve(  # §6
+        F5,
+        M5,
+        link.pelvic_rotation_deg,
+        st.joint("hip_center")[1][:, 0],
+        chaffin.hip_flexion_deg(0.5 * (leg[:, 0] + leg[:, 2]), post.flexion_deg),
+    )
+    bw = bodies.body_weight_n
+    lifted = st.lifted
+    force_local, moment_local = _l4l5_local_load(link, st)
+    mi, mc = schultz_stage(  # §7
+        force_local, moment_local, inp.depth_m, inp.width_m, inp.cap, bw, lifted
+    )
+    feet_down = [SIDES if t.settings.support == "both" else (t.settings.support,) for t in tasks]
+    bal = balance_stage(bodies, link, st, feet_down)  # §9
+    errors = tuple(
+        _lift_off_error(b, rz) if up else None
+        for up, b, rz in zip(
+            lifted.tolist(), bw.tolist(), st.reaction_n[:, 2].tolist(), strict=True
+        )
+    )
+    return Analyses(
+        ok=~lifted,
+        errors=errors,
+        sex=tuple(t.subject.sex for t in tasks),
+        percentile=np.array(
+            [math.nan if t.subject.percentile is None else t.subject.percentile for t in tasks]
+        ),
+        stature_m=bodies.stature_m,
+        mass_kg=bodies.mass_kg,
+        joint_position_m=link.points[:, : len(JOINTS)],
+        joint_force_n=st.force_n,
+        joint_moment_nm=st.moment_nm,
+        l5s1=l5,
+        l5s1_verdict=verdict_codes(l5.compression_n, inp.action_n, inp.maximum_n),  # §8
+        l4l5=L4L5(
+            min_intensity=mi,
+            min_compression=mc,
+            verdict=verdict_codes(mi.compression_n, inp.action_n, inp.maximum_n),
+            load_force_local_n=force_local,
+            load_moment_local_nm=moment_local,
+            depth_m=inp.depth_m,
+            width_m=inp.width_m,
+        ),
+        action_n=inp.action_n,
+        maximum_n=inp.maximum_n,
+        ground=Ground(
+            reaction_n=st.reaction_n,
+            free_moment_nm=st.free_moment_nm,
+            share=st.share,
+            foot_point_m=st.foot_point_m,
+        ),
+        balance=bal,
+        max_force_residual_n=st.max_force_residual_n,  # the disc forces close the L4/L5 balance
+        max_moment_residual_nm=np.fmax(
+            st.max_moment_residual_nm,
+            np.fmax(mi.max_moment_residual_nm, mc.max_moment_residual_nm),
+        ),
+        warnings=warning_flags(post.trunk_deg, post.arm_dir, leg),
+    )
+
+
+def _concat(parts: Sequence[Any]) -> Any:
+    """Chunks' results joined along the task axis (dataclasses and NamedTuples field by
+    field, arrays concatenated, tuples joined)."""
+    first = parts[0]
+    if isinstance(first, np.ndarray):
+        return np.concatenate(parts)
+    if isinstance(first, tuple) and hasattr(first, "_fields"):
+        return type(first)(*(_concat([p[k] for p in parts]) for k in range(len(first))))
+    if isinstance(first, tuple):
+        return tuple(x for p in parts for x in p)
+    names = first.__dataclass_fields__
+    return type(first)(**{k: _concat([getattr(p, k) for p in parts]) for k in names})
+
+
+def analyze_batch(tasks: Sequence[Task]) -> Analyses:
+    """Analyse ``tasks`` (validated :class:`Task` values) through one array pipeline.
+
+    A task whose hand loads lift the subject off the ground is not an exception here:
+    ``ok[i]`` is False and ``errors[i]`` says why, so one such task does not fail the rest.
+    """
+    if not tasks:
+        raise ValueError("analyze_batch needs at least one task")
+    if len(tasks) <= CHUNK:
+        return _analyze_chunk(tasks)
+    with gcpause.paused():  # the chunks' arrays hold no cycles (see gcpause)
+        parts = [_analyze_chunk(tasks[s : s + CHUNK]) for s in range(0, len(tasks), CHUNK)]
+        return typing.cast(Analyses, _concat(parts))
+
+
+def analyze(task: Task | Mapping[str, Any]) -> Analyses:
+    """Analyse one task (a batch of one); a dict in the JSON shape of ``POST /v1/analyses``
+    is validated first. Raises :class:`InvalidInput` naming every bad field, or naming
+    ``/hand_loads`` when the loads lift the subject off the ground.
+
+    >>> from ssp_core import analyze, encode
+    >>> a = analyze({"subject": {"sex": "male", "percentile": 50}, "posture": {...}})
+    >>> a.l5s1.compression_n[0]            # N, an array over the batch of one
+    >>> encode.analysis(a, 0)              # the JSON shape of the HTTP API
+    """
+    result = analyze_batch([Task.from_dict(task)])
+    error = result.errors[0]
+    if error is not None:
+        raise error
     return result
 
 
 def l4l5_distribution(
-    force_n: Sequence[float],
-    moment_nm: Sequence[float],
-    depth_m: float,
-    width_m: float,
-    intensity_cap_n_per_cm2: float = K.INTENSITY_CAP_DEFAULT_N_PER_CM2,
-) -> dict[str, Any]:
-    """The Schultz L4/L5 model alone for an L4/L5 load (§1 convention) in the local frame
-    (lateral, anterior, axial): ``{"min_intensity": ..., "min_compression": ...}``."""
-
-    def components(values: Sequence[float], limit: float, name: str, unit: str) -> np.ndarray:
-        return np.array(
-            [check_range(v, -limit, limit, f"{name}/{k}", unit) for k, v in enumerate(values)]
-        )
-
-    F = components(force_n, K.L4L5_FORCE_LIMIT_N, "force_n", "N")
-    M = components(moment_nm, K.L4L5_MOMENT_LIMIT_NM, "moment_nm", "N·m")
-    if F.shape != (3,) or M.shape != (3,):
-        raise InvalidInput(
-            "/force_n" if F.shape != (3,) else "/moment_nm",
-            "must have 3 components",
-            "[lateral, anterior, axial]",
-        )
-    trunk = TrunkSize(depth_m, width_m)
-    cap = check_range(
-        intensity_cap_n_per_cm2,
-        *K.INTENSITY_CAP_RANGE_N_PER_CM2,
-        "intensity_cap_n_per_cm2",
-        "N/cm²",
+    load: L4L5Load | Mapping[str, Any],
+) -> tuple[L4L5Solutions, L4L5Solutions]:
+    """The Schultz L4/L5 model alone (§7) for an L4/L5 load (§1 convention) on the local
+    axes (lateral, anterior, axial): (minimum intensity, minimum compression), each a
+    batch of one. A dict in the JSON shape of ``POST /v1/lowback/l4l5`` is validated."""
+    q = L4L5Load.from_dict(load)
+    one = np.ones(1)
+    return schultz_stage(
+        np.array([q.force_n], dtype=float),
+        np.array([q.moment_nm], dtype=float),
+        one * q.trunk.depth_m,
+        one * q.trunk.width_m,
+        one * q.intensity_cap_n_per_cm2,
+        one * K.STANDALONE_BODY_WEIGHT_N,
+        np.zeros(1, dtype=bool),
     )
-    mi, mc = schultz.distribute(F, M, trunk.depth_m, trunk.width_m, cap, K.STANDALONE_BODY_WEIGHT_N)
-    return {"min_intensity": _solution(mi), "min_compression": _solution(mc)}
 
 
 def reference_tables() -> dict[str, Any]:
@@ -381,27 +378,24 @@ def reference_tables() -> dict[str, Any]:
     return {**population_table(), "muscles": table("muscles")}
 
 
+WARM_UP_TASK: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 50},
+    "posture": {
+        "trunk": {"flexion_deg": 60, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
+        **{
+            side: {
+                "upper_arm": {"vertical_deg": -60, "horizontal_deg": 90},
+                "forearm": {"vertical_deg": -30, "horizontal_deg": 90},
+                "upper_leg_deg": 100,
+                "lower_leg_deg": 80,
+            }
+            for side in SIDES
+        },
+    },
+    "hand_loads": {"right": {"magnitude_n": 50, "vertical_deg": -90, "horizontal_deg": 90}},
+}
+
+
 def warm_up() -> None:
     """Compile this thread's programs and run one analysis (for readiness and workers)."""
-    analyze(
-        Task.from_dict(
-            {
-                "subject": {"sex": "male", "percentile": 50},
-                "posture": {
-                    "trunk": {"flexion_deg": 60, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
-                    **{
-                        side: {
-                            "upper_arm": {"vertical_deg": -60, "horizontal_deg": 90},
-                            "forearm": {"vertical_deg": -30, "horizontal_deg": 90},
-                            "upper_leg_deg": 100,
-                            "lower_leg_deg": 80,
-                        }
-                        for side in SIDES
-                    },
-                },
-                "hand_loads": {
-                    "right": {"magnitude_n": 50, "vertical_deg": -90, "horizontal_deg": 90}
-                },
-            }
-        )
-    )
+    analyze(WARM_UP_TASK)

@@ -1,4 +1,4 @@
-"""MODEL.md §2: subject -> stature, mass and the link dimensions.
+"""docs/model.md §2: subject -> stature, mass and the link dimensions.
 
 Percentiles use a split normal through the population table's P5, P50 and P95:
 stature linear in the standard normal quantile z, mass linear in z in logarithms,

@@ -1,4 +1,4 @@
-"""MODEL.md §9: balance — support polygon, functional stability region, status.
+"""docs/model.md §9: balance — support polygon, functional stability region, status.
 
 Plane geometry on a handful of points per task, done in plain Python floats (faster
 than numpy at this size). Polygons are counter-clockwise lists of (x, y) in metres.

@@ -1,11 +1,22 @@
 """The one error hierarchy of the core.
 
-Every rejection of a task names the field it concerns as a JSON pointer into the
-task as the HTTP API spells it (``/posture/trunk/flexion_deg``) and says what is
-accepted, so that a caller can fix the input without reading code.
+Every rejection names the fields it concerns as JSON pointers into the input as the
+HTTP API spells it (``/posture/trunk/flexion_deg``) and says what is accepted there, so
+that a caller can fix the input without reading code. The same errors reach a Python
+caller (as :class:`InvalidInput`) and an HTTP client (as a problem's ``errors``).
 """
 
 from __future__ import annotations
+
+from typing import Any, TypedDict
+
+
+class FieldError(TypedDict):
+    """One bad field: where (a JSON pointer), what is wrong, what is accepted."""
+
+    pointer: str
+    message: str
+    accepted: str
 
 
 class SspError(Exception):
@@ -13,44 +24,66 @@ class SspError(Exception):
 
 
 class InvalidInput(SspError, ValueError):
-    """A task the model cannot analyse.
+    """Input the model cannot analyse, with every bad field it found.
 
-    ``pointer`` is an RFC 6901 JSON pointer to the offending field, ``accepted``
-    a human-readable statement of the accepted values (for example ``"0 to 180"``).
+    ``errors`` lists each bad field; ``pointer``, ``message`` and ``accepted`` are those of
+    the first. ``kind`` tells a field that fails the rules of the input (``"validation"``)
+    from a task that is well formed but cannot be analysed (``"task"``: hand loads that
+    lift the subject off the ground). ``raised`` is how many errors the validator found
+    (``errors`` lists at most a few dozen of a body with a great many).
     """
 
-    def __init__(self, pointer: str, message: str, accepted: str) -> None:
-        self.pointer = pointer
-        self.message = message
-        self.accepted = accepted
-        super().__init__(f"{pointer or '/'}: {message} (accepted: {accepted})")
+    def __init__(
+        self,
+        pointer: str,
+        message: str,
+        accepted: str,
+        *,
+        errors: list[FieldError] | None = None,
+        kind: str = "task",
+        raised: int | None = None,
+    ) -> None:
+        self.errors: list[FieldError] = errors or [
+            {"pointer": pointer, "message": message, "accepted": accepted}
+        ]
+        first = self.errors[0]
+        self.pointer, self.message, self.accepted = (
+            first["pointer"],
+            first["message"],
+            first["accepted"],
+        )
+        self.kind = kind
+        self.raised = len(self.errors) if raised is None else raised
+        more = f" (and {self.raised - 1} more)" if self.raised > 1 else ""
+        super().__init__(f"{self.pointer or '/'}: {self.message} (accepted: {self.accepted}){more}")
 
-    def __reduce__(self) -> tuple[type[InvalidInput], tuple[str, str, str]]:
+    @classmethod
+    def of(
+        cls, errors: list[FieldError], kind: str = "validation", raised: int | None = None
+    ) -> InvalidInput:
+        """The error listing ``errors`` (at least one)."""
+        first = errors[0]
+        return cls(
+            first["pointer"],
+            first["message"],
+            first["accepted"],
+            errors=errors,
+            kind=kind,
+            raised=raised,
+        )
+
+    def __reduce__(self) -> tuple[Any, ...]:
         # picklable, so that errors cross process boundaries (parallel batches)
-        return (type(self), (self.pointer, self.message, self.accepted))
+        return (_rebuild, (self.errors, self.kind, self.raised))
 
     def under(self, prefix: str) -> InvalidInput:
-        """The same error, re-rooted below ``prefix`` (a pointer such as ``/posture``)."""
-        return InvalidInput(prefix + self.pointer, self.message, self.accepted)
+        """The same error, re-rooted below ``prefix`` (a pointer such as ``/items/3``)."""
+        errors: list[FieldError] = [
+            {**e, "pointer": prefix + e["pointer"]}
+            for e in self.errors  # type: ignore[typeddict-item]
+        ]
+        return InvalidInput.of(errors, self.kind, self.raised)
 
 
-class located:
-    """Re-raise any :class:`InvalidInput` raised inside with ``prefix`` prepended.
-
-    A class rather than ``contextlib.contextmanager``: it is entered a dozen times per
-    task, and a generator-based manager costs several times more.
-    """
-
-    __slots__ = ("prefix",)
-
-    def __init__(self, prefix: str) -> None:
-        self.prefix = prefix
-
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(
-        self, kind: type[BaseException] | None, exc: BaseException | None, tb: object
-    ) -> None:
-        if isinstance(exc, InvalidInput):
-            raise exc.under(self.prefix) from None
+def _rebuild(errors: list[FieldError], kind: str, raised: int) -> InvalidInput:
+    return InvalidInput.of(errors, kind, raised)

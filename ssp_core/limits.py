@@ -1,4 +1,4 @@
-"""MODEL.md §8: compression against the NIOSH (1981) action and maximum limits."""
+"""docs/model.md §8: compression against the NIOSH (1981) action and maximum limits."""
 
 from __future__ import annotations
 

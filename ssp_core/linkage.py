@@ -1,4 +1,4 @@
-"""MODEL.md §4: the link model's points, for a batch (arrays of shape (n, points, 3), metres).
+"""docs/model.md §4: the link model's points, for a batch (arrays of shape (n, points, 3), metres).
 
 Every point is the hip centre plus a sum of link vectors (a length times a unit vector):
 the elbow is the shoulder centre, half the shoulder line and the upper arm; the ankle
@@ -120,7 +120,7 @@ def _incidence() -> np.ndarray:
 
 def _com_matrix() -> np.ndarray:
     """(segments x points): each centre of mass on its link, at its fraction from the
-    proximal end (MODEL.md §2); a foot's centre is placed from its ankle afterwards."""
+    proximal end (docs/model.md §2); a foot's centre is placed from its ankle afterwards."""
     ends = {
         "hand_forearm": ("elbow", "hand"),
         "upper_arm": ("shoulder", "elbow"),

@@ -8,37 +8,38 @@ the order. Small batches run in the calling process, where a pool would only add
 
 from __future__ import annotations
 
-import functools
 import multiprocessing
 import os
+import typing
 from collections.abc import Callable, Mapping, Sequence
 from multiprocessing.pool import Pool
 from typing import Any
 
-from . import gcpause
-from .analysis import analyze_many
+from . import encode, gcpause
+from .analysis import _concat, analyze_batch
 from .errors import InvalidInput
-from .model import Task
+from .results import Analyses
+from .task import Task
+from .validation import validate
 
-Result = dict[str, Any] | InvalidInput
-Finish = Callable[[Result], Any]
-
-
-def _run_chunk(_offset: int, tasks: Sequence[Task], finish: Finish | None) -> list[Any]:
-    results = analyze_many(tasks)
-    return results if finish is None else [finish(r) for r in results]
+Encoded = dict[str, Any] | InvalidInput
 
 
-def _run_dicts(_offset: int, tasks: Sequence[Mapping[str, Any]]) -> list[Result]:
+def _run_chunk(_offset: int, tasks: Sequence[Task]) -> Analyses:
+    return analyze_batch(tasks)
+
+
+def _run_dicts(_offset: int, tasks: Sequence[Mapping[str, Any]]) -> list[Encoded]:
+    """Tasks in their JSON form: validated, analysed and encoded where the chunk lands."""
     built: list[Task] = []
-    out: list[Result | None] = []
+    out: list[Encoded | None] = []
     for d in tasks:
         try:
-            built.append(Task.from_dict(d))
+            built.append(validate(Task, d))
             out.append(None)
         except InvalidInput as exc:
             out.append(exc)
-    results = iter(analyze_many(built))
+    results = iter(encode.analyses(analyze_batch(built)) if built else [])
     return [next(results) if r is None else r for r in out]
 
 
@@ -50,12 +51,7 @@ def _warm() -> None:
 
 
 class ParallelAnalyzer:
-    """``analyze_many`` over ``processes`` worker processes, in order.
-
-    ``finish``, if given, is applied to each item's result inside the worker (for
-    example, encoding it to JSON bytes), so that only its output crosses back. It must
-    be picklable (a module-level function or a ``functools.partial`` of one).
-    """
+    """``analyze_batch`` over ``processes`` worker processes, in order."""
 
     def __init__(
         self,
@@ -76,12 +72,17 @@ class ParallelAnalyzer:
             # wait until they answer: each has imported the core and compiled its programs
             self._pool.map(_noop, range(self.processes), chunksize=1)
 
-    def map(self, tasks: Sequence[Task], finish: Finish | None = None) -> list[Any]:
-        """``analyze_many(tasks)``, with ``finish`` applied to each result, in order."""
-        return self.map_chunks(functools.partial(_run_chunk, finish=finish), tasks)
+    def map(self, tasks: Sequence[Task]) -> Analyses:
+        """``analyze_batch(tasks)``: the typed result, its chunks computed in the workers
+        (arrays pickle cheaply) and joined in order."""
+        if self._pool is None or len(tasks) < self.min_parallel:
+            return analyze_batch(tasks)
+        parts = self.map_chunks(_one_part, tasks)
+        return typing.cast(Analyses, _concat(parts))
 
-    def map_dicts(self, tasks: Sequence[Mapping[str, Any]]) -> list[Result]:
-        """Tasks in their JSON form (``Task.from_dict``), built and analysed in the workers."""
+    def map_dicts(self, tasks: Sequence[Mapping[str, Any]]) -> list[Encoded]:
+        """Tasks in their JSON form, validated, analysed and encoded in the workers: each
+        item its analysis in the JSON shape or its InvalidInput."""
         return self.map_chunks(_run_dicts, tasks)
 
     def map_chunks(
@@ -127,6 +128,10 @@ def _usable_cpus() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+def _one_part(offset: int, tasks: Sequence[Task]) -> list[Analyses]:
+    return [_run_chunk(offset, tasks)]
 
 
 def _noop(_: int) -> None:

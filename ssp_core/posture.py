@@ -1,4 +1,4 @@
-"""MODEL.md §3: the Michigan posture angles as unit vectors, and the posture warnings.
+"""docs/model.md §3: the Michigan posture angles as unit vectors, and the posture warnings.
 
 The directions take the sines and cosines of their angles (a batch's angles go through
 one ``sin`` and one ``cos`` together) and return arrays of shape (..., 3) in the global

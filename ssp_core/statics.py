@@ -1,4 +1,4 @@
-"""MODEL.md §5 and §10: static equilibrium of the link model, and its audit, for a batch.
+"""docs/model.md §5 and §10: static equilibrium of the link model, and its audit, for a batch.
 
 The body is a set of *items* — each segment's weight at its centre of mass, each hand
 load at its grip, each foot's share of the ground reaction (with its free moment). A
@@ -91,7 +91,7 @@ _N_J, _N_SEG, _N_KNOWN = len(JOINTS), len(SEGMENTS), len(SEGMENTS) + len(LOADS)
 _LOAD_ITEMS = slice(_N_SEG, _N_KNOWN)
 _REACTION_ITEMS = slice(_N_KNOWN, len(ITEMS))
 _COP_SIGN = np.array([1.0, -1.0])
-#: each segment's weight per body weight (MODEL.md §2), in SEGMENTS order
+#: each segment's weight per body weight (docs/model.md §2), in SEGMENTS order
 WEIGHT_FRACTION = np.array([LINKS[link]["weight_per_body_weight"] for link in SEGMENT_LINKS])
 
 

@@ -10,6 +10,8 @@ from typing import Any
 
 from hypothesis import strategies as st
 
+import ssp_core
+
 HANG = ((-90.0, 90.0), (-90.0, 90.0))
 FORWARD = ((0.0, 90.0), (0.0, 90.0))
 
@@ -65,7 +67,7 @@ def task(
     return d
 
 
-# The worked examples of MODEL.md §11, as the spec describes their inputs.
+# The worked examples of docs/model.md §11, as the spec describes their inputs.
 WORKED_EXAMPLES: dict[str, dict[str, Any]] = {
     "WE1": task("male", 50, 90),
     "WE2": task("female", 50, 30, right_load=load(98.1), left_load=load(98.1)),
@@ -98,7 +100,7 @@ def wrap_deg(a: float) -> float:
 
 
 def mirror_task(d: dict[str, Any]) -> dict[str, Any]:
-    """MODEL.md §12's mirror: swap sides, negate bend and rotation, hand load a -> 180 - a."""
+    """docs/model.md §12's mirror: swap sides, negate bend and rotation, hand load a -> 180 - a."""
     m = copy.deepcopy(d)
     p = m["posture"]
     p["right"], p["left"] = p["left"], p["right"]
@@ -217,3 +219,30 @@ def assert_close(a: Any, b: Any, rel: float = 1e-12, at: str = "") -> None:
         assert abs(a - b) <= rel * max(abs(a), abs(b), 1.0), (at, a, b)
     else:
         assert a == b, (at, a, b)
+
+
+def analysis_json(task: Any) -> dict[str, Any]:
+    """One task (a Task or its dict) analysed, in the JSON shape of POST /v1/analyses."""
+    return ssp_core.encode.analysis(ssp_core.analyze(task))
+
+
+def analyses_json(tasks: Any) -> list[Any]:
+    """Validated tasks analysed as one batch: each its JSON analysis or its InvalidInput."""
+    return ssp_core.encode.analyses(ssp_core.analyze_batch(list(tasks)))
+
+
+def l4l5_json(
+    force_n: Any,
+    moment_nm: Any,
+    depth_m: float,
+    width_m: float,
+    intensity_cap_n_per_cm2: float = 100.0,
+) -> dict[str, Any]:
+    """The stand-alone L4/L5 model (POST /v1/lowback/l4l5's body, its JSON answer)."""
+    load = {
+        "force_n": list(force_n),
+        "moment_nm": list(moment_nm),
+        "trunk": {"depth_m": depth_m, "width_m": width_m},
+        "intensity_cap_n_per_cm2": intensity_cap_n_per_cm2,
+    }
+    return ssp_core.encode.l4l5_distribution(ssp_core.l4l5_distribution(load))

@@ -39,7 +39,7 @@ JOINTS = {
 
 
 def near(expected: float, rel: float = 0.01) -> object:
-    """MODEL.md §11's tolerance: 1 % relative, or 1e-6 absolute where the value is 0."""
+    """docs/model.md §11's tolerance: 1 % relative, or 1e-6 absolute where the value is 0."""
     return pytest.approx(expected, rel=rel, abs=1e-6)
 
 
@@ -61,7 +61,7 @@ def test_analysis_of_the_api_example(client, conforms):
     conforms("Analysis", body)
 
 
-# MODEL.md §11: (L5/S1 compression, L4/L5 min-intensity compression, COP, right share,
+# docs/model.md §11: (L5/S1 compression, L4/L5 min-intensity compression, COP, right share,
 # free moment, balance)
 WORKED = {
     "WE1": (examples.WE1, 339.0, 442.6, (0, 0.002403), 0.5, 0, "acceptable"),
@@ -74,7 +74,7 @@ WORKED = {
 
 @pytest.mark.parametrize("name", WORKED)
 def test_worked_examples_match_model_md(client, name):
-    """The examples in the docs are MODEL.md's worked examples, translated right."""
+    """The examples in the docs are the worked examples of docs/model.md §11, translated right."""
     task, l5, l4, cop, share, tz, status = WORKED[name]
     r = client.post("/v1/analyses", json=task)
     assert r.status_code == 200, r.text

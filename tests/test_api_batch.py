@@ -23,7 +23,7 @@ def test_results_in_request_order_equal_single_analyses(client, conforms):
     assert [it["index"] for it in items] == [0, 1, 2, 3, 4]
     for task, item in zip(tasks, items, strict=True):
         single = client.post("/v1/analyses", json=task).json()
-        S.assert_close(item["result"], single)  # MODEL.md §5: batch and single agree to 1e-12
+        S.assert_close(item["result"], single)  # docs/model.md §5: batch and single agree to 1e-12
     body = {"items": items}
     schemas.BatchResponse.model_validate(body)
     conforms("BatchResponse", body)

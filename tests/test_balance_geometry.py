@@ -1,4 +1,4 @@
-"""MODEL.md §9's plane geometry (ssp_core.balance) against brute-force definitions."""
+"""docs/model.md §9's plane geometry (ssp_core.balance) against brute-force definitions."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Every hard limit of MODEL.md §2, §3, §7, §8 raises the one error type, naming the field."""
+"""Every hard limit of docs/model.md §2, §3, §7, §8 raises the one error type, naming the field."""
 
 from __future__ import annotations
 
@@ -8,9 +8,11 @@ from typing import Any
 
 import pytest
 
-from ssp_core import InvalidInput, Task, analyze, l4l5_distribution
+from ssp_core import InvalidInput, Task
 
 from . import support as S
+from .support import analysis_json as analyze
+from .support import l4l5_json as l4l5_distribution
 
 BASE = S.task(right_load=S.load(10), left_load=S.load(10))
 
@@ -185,7 +187,7 @@ def test_standalone_l4l5_checks_its_inputs() -> None:
     assert out["min_intensity"]["compression_n"] > 450
     with pytest.raises(InvalidInput) as info:
         l4l5_distribution([0, 0, -450], [-49, 0, 0], 0.05, 0.32)
-    assert info.value.pointer == "/depth_m"
+    assert info.value.pointer == "/trunk/depth_m"
     with pytest.raises(InvalidInput) as info:
         l4l5_distribution([0, 0, math.nan], [-49, 0, 0], 0.22, 0.32)
     assert info.value.pointer == "/force_n/2"

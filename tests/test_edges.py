@@ -8,9 +8,10 @@ from typing import Any
 
 import pytest
 
-from ssp_core import InvalidInput, Task, analyze_many
+from ssp_core import InvalidInput, Task
 
 from . import support as S
+from .support import analyses_json as analyze_many
 
 UP = ((90.0, 90.0), (90.0, 90.0))
 DOWN = ((-90.0, 90.0), (-90.0, 90.0))

@@ -7,8 +7,9 @@ import threading
 
 import pytest
 
-from ssp_core import ParallelAnalyzer, Task, analyze_many, gcpause
+from ssp_core import ParallelAnalyzer, Task, gcpause
 from tests import support as S
+from tests.support import analyses_json as analyze_many
 
 
 @pytest.fixture
@@ -78,5 +79,5 @@ def test_a_parallel_batch_leaves_the_collector_on(collector_on) -> None:
     tasks = [Task.from_dict(S.WORKED_EXAMPLES["WE2"])] * 8
     with ParallelAnalyzer(2, min_parallel=4) as par:
         results = par.map(tasks)
-    assert len(results) == 8 and all(isinstance(r, dict) for r in results)
+    assert len(results) == 8 and bool(results.ok.all())
     assert gc.isenabled()

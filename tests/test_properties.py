@@ -1,4 +1,4 @@
-"""MODEL.md §12: the model's invariants, as property tests over the whole valid domain.
+"""docs/model.md §12: the model's invariants, as property tests over the whole valid domain.
 
 The suite runs over both solver paths: ``single`` analyses each task alone (a batch of
 one); ``batch`` analyses the tasks together with others in one array pipeline.
@@ -15,10 +15,11 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from bench import tasks as bench_tasks
-from ssp_core import InvalidInput, Task, analysis, analyze_many
+from ssp_core import InvalidInput, Task, analysis
 from ssp_core.lowback.schultz import MUSCLE_NAMES
 
 from . import support as S
+from .support import analyses_json as analyze_many
 
 PROPS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 FILLER = [S.WORKED_EXAMPLES["WE3"], S.WORKED_EXAMPLES["WE5"]]
@@ -276,7 +277,7 @@ def test_l4l5_compression_grows_with_symmetric_loads_in_front(
     assume(all(after["joints"][f"{s}_hand"]["position_m"][1] > l4y for s in ("right", "left")))
     # a flexing L4/L5 moment: the load tends to bend the trunk forward (local lateral axis)
     assume(before["low_back"]["l4l5"]["load_local"]["moment_nm"][0] < 0)
-    # and a trunk axis that rises from L4/L5: MODEL.md §12 leaves this out, but when the
+    # and a trunk axis that rises from L4/L5: docs/model.md §12 leaves this out, but when the
     # axis points below the horizontal (trunk flexed past horizontal with the pelvis
     # rotated) a downward load pulls along it and relieves the disc by more than its
     # small extra moment adds (found by this test: flexion 0, 2 x 1 N, -0.27 N).
@@ -314,7 +315,7 @@ def test_neutral_standing_without_load(path: str, sex: str, percentile: float) -
     (r,) = run(path, [S.task(sex, percentile, 90)])
     l5 = r["low_back"]["l5s1"]
     bw = r["subject"]["mass_kg"] * 9.81
-    above = (0.418 + 2 * 0.0235 + 2 * 0.0287) * bw  # trunk and both arms (MODEL.md §2)
+    above = (0.418 + 2 * 0.0235 + 2 * 0.0287) * bw  # trunk and both arms (docs/model.md §2)
     assert abs(l5["erector_force_n"]) < 1e-9  # zero up to rounding of cos(-90°)
     assert l5["compression_n"] == pytest.approx(above * math.cos(math.radians(40)), rel=1e-12)
 

@@ -1,4 +1,4 @@
-"""The L4/L5 programs (MODEL.md §7): compiled data, capacity, uniqueness, solver faults."""
+"""The L4/L5 programs (docs/model.md §7): compiled data, capacity, uniqueness, solver faults."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ssp_core import l4l5_distribution
 from ssp_core.lowback import programs, schultz
+
+from .support import l4l5_json as l4l5_distribution
 
 finite = st.floats(-300, 300, allow_nan=False)
 

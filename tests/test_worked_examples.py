@@ -1,13 +1,14 @@
-"""MODEL.md §11: the worked examples, within 1 % (1e-6 absolute where the value is 0)."""
+"""docs/model.md §11: the worked examples, within 1 % (1e-6 absolute where the value is 0)."""
 
 from __future__ import annotations
 
 import pytest
 
-from ssp_core import Task, analyze
+from ssp_core import Task
 from ssp_core.anthropometry import from_percentile
 
 from .support import WORKED_EXAMPLES
+from .support import analysis_json as analyze
 
 # quantity -> how to read it from an analysis
 READ = {
@@ -29,7 +30,7 @@ READ = {
     "balance": lambda r: r["balance"]["status"],
 }
 
-# The table of MODEL.md §11, column by column.
+# The table of docs/model.md §11, column by column.
 EXPECTED = {
     "WE1": {
         "l5s1_moment": (0, 0, 0),

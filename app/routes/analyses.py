@@ -8,43 +8,19 @@ from typing import Annotated, Any
 
 import orjson
 from fastapi import APIRouter, Body, Query, Request, Response
-from pydantic import ValidationError
 
 import ssp_core
+from ssp_core.validation import validate
 
 from .. import schemas, selection
 from ..compute import run_core, settings_of
-from ..errors import (
-    BATCH_TOO_LARGE,
-    INVALID_TASK,
-    VALIDATION,
-    ProblemError,
-    ProblemType,
-    field_error,
-    invalid_input_error,
-    listed_detail,
-    problem,
-    pydantic_errors,
-    unknown_field_errors,
-    validation_detail,
-)
+from ..errors import BATCH_TOO_LARGE, ProblemError, field_error, invalid_input_problem
 from ..examples import ANALYSIS_EXAMPLES, BATCH_EXAMPLES
 from ..metrics import Metrics
 from ..openapi import problem_responses
 from ..routing import JSONResponse, Route
 
 router = APIRouter(prefix="/v1", tags=["analyses"], route_class=Route)
-
-
-def core_task(task: schemas.Task | dict[str, Any]) -> ssp_core.Task:
-    """The core's task from the validated body (the core checks it once more).
-
-    A batch item that passed validation is passed as its JSON dict, which is already
-    what the core reads: no dump of the model is needed.
-    """
-    if isinstance(task, schemas.Task):
-        task = task.model_dump(exclude_none=True)
-    return ssp_core.Task.from_dict(task)
 
 
 def _metrics(request: Request) -> Metrics:
@@ -69,7 +45,7 @@ async def analyze_task(
     `/hand_loads`.
     """
     try:
-        result = await run_core(request, ssp_core.analyze, core_task(task))
+        result = await run_core(request, analyze_json, task)
     except ssp_core.InvalidInput:
         _metrics(request).count_analyses(ok=0, invalid=1)
         raise
@@ -77,33 +53,15 @@ async def analyze_task(
     return JSONResponse(result)
 
 
-def _item_problem(
-    kind: ProblemType, detail: str, errors: list[dict[str, Any]], index: int
-) -> dict[str, Any]:
-    return problem(kind, f"item {index}: {detail}", errors)
+def analyze_json(task: ssp_core.Task) -> dict[str, Any]:
+    """One task's analysis in the JSON shape (InvalidInput if it cannot be analysed)."""
+    return ssp_core.encode.analysis(ssp_core.analyze(task))
 
 
-def _prepare(index: int, item: Any) -> ssp_core.Task | dict[str, Any]:
-    """The core's task for one batch item, or that item's problem."""
-    prefix = ("items", index)
-    # an item with a great many unknown fields: listed at once, not left to pydantic,
-    # which builds one error per field (a million keys: 270 ms to validate, seconds more for
-    # the errors; screened, 0.3 ms)
-    unknown = unknown_field_errors(schemas.Task, item, prefix)
-    if unknown is not None:
-        return _item_problem(VALIDATION, validation_detail(len(unknown), more=True), unknown, index)
-    try:
-        schemas.Task.model_validate(item)
-    except ValidationError as exc:
-        errors = pydantic_errors(exc.errors(include_url=False), schemas.Task, prefix)
-        detail = listed_detail(errors, exc.error_count())
-        return _item_problem(VALIDATION, detail, errors, index)
-    try:
-        return core_task(item)
-    except ssp_core.InvalidInput as exc:
-        return _item_problem(
-            INVALID_TASK, exc.message, [invalid_input_error(exc, f"/items/{index}")], index
-        )
+def _item_error(index: int, exc: ssp_core.InvalidInput) -> bytes:
+    prefix = f"/items/{index}"
+    error = invalid_input_problem(exc, prefix, where=f"item {index}: ")
+    return orjson.dumps({"index": index, "error": error})
 
 
 def batch_chunk(
@@ -112,25 +70,27 @@ def batch_chunk(
     """Each item of a batch chunk as (analysed?, its response part as JSON bytes), in order.
 
     Runs where the chunk lands (a pool process for a large batch): the items arrive as
-    parsed JSON, are validated, analysed together and encoded there, so only raw items
-    go out and bytes come back.
+    parsed JSON, are validated (by the core's one validator), analysed together and
+    encoded there, so only raw items go out and bytes come back.
     """
     parts: list[tuple[bool, bytes]] = []
     valid: list[ssp_core.Task] = []
     slots: list[int] = []
     for i, item in enumerate(items, start=offset):
-        prepared = _prepare(i, item)
-        if isinstance(prepared, ssp_core.Task):
-            slots.append(i)
-            valid.append(prepared)
-            parts.append((False, b""))
-        else:
-            parts.append((False, orjson.dumps({"index": i, "error": prepared})))
-    for i, result in zip(slots, ssp_core.analyze_many(valid), strict=True):
+        try:
+            valid.append(validate(ssp_core.Task, item))
+        except ssp_core.InvalidInput as exc:
+            parts.append((False, _item_error(i, exc)))
+            continue
+        slots.append(i)
+        parts.append((False, b""))
+    if not valid:
+        return parts
+    for i, result in zip(
+        slots, ssp_core.encode.analyses(ssp_core.analyze_batch(valid)), strict=True
+    ):
         if isinstance(result, ssp_core.InvalidInput):
-            errors = [invalid_input_error(result, f"/items/{i}")]
-            error = _item_problem(INVALID_TASK, result.message, errors, i)
-            parts[i - offset] = (False, orjson.dumps({"index": i, "error": error}))
+            parts[i - offset] = (False, _item_error(i, result))
         else:
             body = orjson.dumps(result if fields is None else selection.prune(result, fields))
             parts[i - offset] = (True, b'{"index":%d,"result":%b}' % (i, body))

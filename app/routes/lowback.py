@@ -33,13 +33,5 @@ async def l4l5_distribution(
     The load is what an analysis reports as `low_back.l4l5.load_local`, so a client can
     reproduce or vary the distribution.
     """
-    result = await run_core(
-        request,
-        ssp_core.l4l5_distribution,
-        list(load.force_n),
-        list(load.moment_nm),
-        load.trunk.depth_m,
-        load.trunk.width_m,
-        load.intensity_cap_n_per_cm2,
-    )
-    return JSONResponse(result)
+    result = await run_core(request, ssp_core.l4l5_distribution, load)
+    return JSONResponse(ssp_core.encode.l4l5_distribution(result))

@@ -2,7 +2,7 @@
 
 Tables (population, segments, muscles) live beside this file as JSON; the scalars
 live here so that each has one home and a comment saying where it comes from.
-"MODEL.md §n" is the project's model reference, which restates the sources.
+"docs/model.md §n" is the project's model reference, which restates the sources.
 """
 
 from __future__ import annotations
@@ -10,37 +10,37 @@ from __future__ import annotations
 import math
 
 # --- §1 frame and units ----------------------------------------------------------
-G_M_PER_S2 = 9.81  # MODEL.md §1 (standard gravity rounded as in 3DSSPP)
+G_M_PER_S2 = 9.81  # docs/model.md §1 (standard gravity rounded as in 3DSSPP)
 
 # --- §2 subject ranges -----------------------------------------------------------
-PERCENTILE_RANGE = (1.0, 99.0)  # MODEL.md §2: the split normal is used inside 1..99
-STATURE_RANGE_M = (1.20, 2.30)  # MODEL.md §2
-MASS_RANGE_KG = (30.0, 250.0)  # MODEL.md §2
+PERCENTILE_RANGE = (1.0, 99.0)  # docs/model.md §2: the split normal is used inside 1..99
+STATURE_RANGE_M = (1.20, 2.30)  # docs/model.md §2
+MASS_RANGE_KG = (30.0, 250.0)  # docs/model.md §2
 
 # --- §3 posture: hard limits (degrees) and warning thresholds ----------------------
-TRUNK_FLEXION_RANGE_DEG = (0.0, 180.0)  # MODEL.md §3
-LATERAL_BEND_RANGE_DEG = (-60.0, 60.0)  # MODEL.md §3
-AXIAL_ROTATION_RANGE_DEG = (-90.0, 90.0)  # MODEL.md §3
-ARM_VERTICAL_RANGE_DEG = (-90.0, 90.0)  # MODEL.md §3
-ARM_HORIZONTAL_RANGE_DEG = (-180.0, 180.0)  # MODEL.md §3
-LEG_RANGE_DEG = (0.0, 180.0)  # MODEL.md §3
-HAND_LOAD_MAX_N = 4448.0  # MODEL.md §3: 1000 lbf
-HAND_LOAD_VERTICAL_RANGE_DEG = (-90.0, 90.0)  # MODEL.md §3
-HAND_LOAD_HORIZONTAL_RANGE_DEG = (-180.0, 180.0)  # MODEL.md §3
+TRUNK_FLEXION_RANGE_DEG = (0.0, 180.0)  # docs/model.md §3
+LATERAL_BEND_RANGE_DEG = (-60.0, 60.0)  # docs/model.md §3
+AXIAL_ROTATION_RANGE_DEG = (-90.0, 90.0)  # docs/model.md §3
+ARM_VERTICAL_RANGE_DEG = (-90.0, 90.0)  # docs/model.md §3
+ARM_HORIZONTAL_RANGE_DEG = (-180.0, 180.0)  # docs/model.md §3
+LEG_RANGE_DEG = (0.0, 180.0)  # docs/model.md §3
+HAND_LOAD_MAX_N = 4448.0  # docs/model.md §3: 1000 lbf
+HAND_LOAD_VERTICAL_RANGE_DEG = (-90.0, 90.0)  # docs/model.md §3
+HAND_LOAD_HORIZONTAL_RANGE_DEG = (-180.0, 180.0)  # docs/model.md §3
 
-WARN_ELBOW_INCLUDED_MIN_DEG = 30.0  # MODEL.md §3 elbow_angle_small
-WARN_KNEE_FLEXION_MAX_DEG = 150.0  # MODEL.md §3 knee_flexion_large
-WARN_KNEE_HYPEREXTENSION_DEG = -10.0  # MODEL.md §3 knee_hyperextended
-WARN_LATERAL_BEND_DEG = 30.0  # MODEL.md §3 lateral_bend_large
-WARN_AXIAL_ROTATION_DEG = 60.0  # MODEL.md §3 axial_rotation_large
-WARN_TRUNK_FLEXION_DEG = 120.0  # MODEL.md §3 trunk_flexion_large
+WARN_ELBOW_INCLUDED_MIN_DEG = 30.0  # docs/model.md §3 elbow_angle_small
+WARN_KNEE_FLEXION_MAX_DEG = 150.0  # docs/model.md §3 knee_flexion_large
+WARN_KNEE_HYPEREXTENSION_DEG = -10.0  # docs/model.md §3 knee_hyperextended
+WARN_LATERAL_BEND_DEG = 30.0  # docs/model.md §3 lateral_bend_large
+WARN_AXIAL_ROTATION_DEG = 60.0  # docs/model.md §3 axial_rotation_large
+WARN_TRUNK_FLEXION_DEG = 120.0  # docs/model.md §3 trunk_flexion_large
 
 # --- §4 pelvic rotation (Freivalds et al. 1984, J Biomech 17:251) -------------------
 PELVIS_FREE_FLEXION_DEG = 27.0  # no pelvic rotation for the first 27 deg of trunk flexion
 PELVIS_ROTATION_PER_FLEXION = 2.0 / 3.0  # then 2/3 deg of pelvis per further degree
 
 # --- §5 statics --------------------------------------------------------------------
-LIFT_OFF_FRACTION_BW = 0.05  # MODEL.md §5: R_z below this fraction of BW = lifted off
+LIFT_OFF_FRACTION_BW = 0.05  # docs/model.md §5: R_z below this fraction of BW = lifted off
 
 # --- §6 Chaffin L5/S1 (Chaffin 1969; Freivalds et al. 1984) -------------------------
 DISC_TILT_STANDING_DEG = 40.0  # Freivalds et al. 1984: 40 deg disc correction
@@ -48,37 +48,37 @@ ABDOMINAL_COEFF_PA = 1.0e-4 * 133.3  # 1e-4 mmHg (Chaffin's regression) at 133.3
 ABDOMINAL_INTERCEPT = 43.0  # Chaffin & Andersson: P_A = 1e-4 (43 - 0.36 theta_H) M_hip^1.8
 ABDOMINAL_HIP_SLOPE_PER_DEG = 0.36
 ABDOMINAL_EXPONENT = 1.8
-ABDOMINAL_PRESSURE_MAX_PA = 20_000.0  # MODEL.md §6: 150 mmHg
+ABDOMINAL_PRESSURE_MAX_PA = 20_000.0  # docs/model.md §6: 150 mmHg
 ABDOMINAL_AREA_M2 = 0.0465  # diaphragm area, Chaffin & Andersson
 ABDOMINAL_ARM_BASE_M = 0.067  # d_A = 0.067 + 0.082 sin(theta_H), Chaffin & Andersson
 ABDOMINAL_ARM_SLOPE_M = 0.082
 ERECTOR_ARM_M = 0.05  # erector spinae 5 cm behind the disc centre, Chaffin 1969
-RECTUS_ARM_M = 0.10  # rectus abdominis 10 cm in front, MODEL.md §6
+RECTUS_ARM_M = 0.10  # rectus abdominis 10 cm in front, docs/model.md §6
 
 # --- §7 Schultz-Andersson L4/L5 (table in muscles.json) ------------------------------
-TRUNK_DEPTH_RANGE_M = (0.10, 0.50)  # MODEL.md §7
-TRUNK_WIDTH_RANGE_M = (0.15, 0.60)  # MODEL.md §7
-INTENSITY_CAP_DEFAULT_N_PER_CM2 = 100.0  # MODEL.md §7 (Bean, Chaffin & Schultz 1988)
-INTENSITY_CAP_RANGE_N_PER_CM2 = (10.0, 1000.0)  # MODEL.md §7
-DOUBLE_LP_SLACK = 1e-6  # MODEL.md §7: sigma <= sigma* + 1e-6 max(sigma*, 1)
-UNIQUENESS_SLACK = 1e-6  # MODEL.md §7: C <= C* + 1e-6 max(|C*|, BW)
-STANDALONE_BODY_WEIGHT_N = 1000.0  # MODEL.md §7: BW used by the stand-alone L4/L5 endpoint
+TRUNK_DEPTH_RANGE_M = (0.10, 0.50)  # docs/model.md §7
+TRUNK_WIDTH_RANGE_M = (0.15, 0.60)  # docs/model.md §7
+INTENSITY_CAP_DEFAULT_N_PER_CM2 = 100.0  # docs/model.md §7 (Bean, Chaffin & Schultz 1988)
+INTENSITY_CAP_RANGE_N_PER_CM2 = (10.0, 1000.0)  # docs/model.md §7
+DOUBLE_LP_SLACK = 1e-6  # docs/model.md §7: sigma <= sigma* + 1e-6 max(sigma*, 1)
+UNIQUENESS_SLACK = 1e-6  # docs/model.md §7: C <= C* + 1e-6 max(|C*|, BW)
+STANDALONE_BODY_WEIGHT_N = 1000.0  # docs/model.md §7: BW used by the stand-alone L4/L5 endpoint
 # Accepted components of a stand-alone L4/L5 load (POST /v1/lowback/l4l5). The link model
 # itself reaches at most ~2 x 4448 N of hand load plus body weight, at lever arms under
 # 1.5 m; these bounds admit every load it can produce and reject absurd ones.
 L4L5_FORCE_LIMIT_N = 20_000.0
 L4L5_MOMENT_LIMIT_NM = 20_000.0
-ZERO_FORCE_N = 1e-9  # MODEL.md §7: muscle forces within this of 0 are reported as 0
+ZERO_FORCE_N = 1e-9  # docs/model.md §7: muscle forces within this of 0 are reported as 0
 CM2_PER_M2 = 1.0e4
 
 # --- §8 NIOSH limits ----------------------------------------------------------------
 NIOSH_LIMITS_N = (3400.0, 6400.0)  # NIOSH Work Practices Guide 1981 (pub. 81-122): AL, MPL
-THREEDSSPP_LIMITS_N = (3425.0, 6361.0)  # 3DSSPP program's values, MODEL.md §8
-CUSTOM_LIMIT_MAX_N = 20_000.0  # MODEL.md §8
+THREEDSSPP_LIMITS_N = (3425.0, 6361.0)  # 3DSSPP program's values, docs/model.md §8
+CUSTOM_LIMIT_MAX_N = 20_000.0  # docs/model.md §8
 
 # --- §9 balance -------------------------------------------------------------------------
 # Holbein & Chaffin 1997: people move their CoG to 84-99 % of the way to the edge of
-# the base of support (89 % holding a load); MODEL.md §9 takes 0.9.
+# the base of support (89 % holding a load); docs/model.md §9 takes 0.9.
 STABILITY_REGION_FACTOR = 0.9
 
 DEG = math.pi / 180.0

@@ -1,4 +1,4 @@
-"""MODEL.md §6: Chaffin's sagittal L5/S1 model, for a batch.
+"""docs/model.md §6: Chaffin's sagittal L5/S1 model, for a batch.
 
 One erector spinae equivalent 5 cm behind the disc, the abdominal pressure force
 (Chaffin's regression on the hip moment and hip angle, Freivalds et al. 1984) and,

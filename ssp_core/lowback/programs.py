@@ -18,7 +18,7 @@ import numpy as np
 import scipy.sparse as sp
 
 # Clarabel statuses we accept as a solution (AlmostSolved meets the reduced tolerances).
-_ACCEPTED = {"Solved", "AlmostSolved"}
+ACCEPTED = ("Solved", "AlmostSolved")
 
 # Iteration and time caps keep a pathological solve from hanging a request; the default
 # programs converge in 8-15 iterations.
@@ -36,7 +36,7 @@ class Solution(NamedTuple):
 
     @property
     def ok(self) -> bool:
-        return self.status in _ACCEPTED
+        return self.status in ACCEPTED
 
 
 def _solution(sol: object) -> Solution:

@@ -1,4 +1,4 @@
-"""MODEL.md §7: the Schultz-Andersson five-muscle-pair model at L4/L5.
+"""docs/model.md §7: the Schultz-Andersson five-muscle-pair model at L4/L5.
 
 Ten muscle equivalents (five per side) and the disc (compression C, shears S_l, S_a)
 balance the L4/L5 load. The muscles' share is indeterminate; it is resolved by
@@ -30,7 +30,7 @@ from scipy.linalg.lapack import dgesv
 
 from ..data import constants as K
 from ..data import table
-from .programs import CompiledProgram, Solution, tight_settings, unscaled_settings
+from .programs import ACCEPTED, CompiledProgram, Solution, tight_settings, unscaled_settings
 
 _M = table("muscles")
 MUSCLE_ORDER: tuple[str, ...] = tuple(_M["order"])
@@ -245,6 +245,11 @@ class Distribution(NamedTuple):
 def _failed(status: str, exceeds: bool) -> Distribution:
     nan = float("nan")
     return Distribution(status, np.full(N_MUSCLES, nan), nan, nan, nan, nan, exceeds, 0.0, 0.0)
+
+
+SOLVED = ACCEPTED  # Clarabel's statuses of a solution we report (else: solver_failed)
+# the stand-in for a task that is not solved at all (it was rejected before §7)
+NOT_SOLVED = _failed("NotSolved", False)
 
 
 def _report(

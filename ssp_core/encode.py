@@ -1,0 +1,189 @@
+"""Typed results -> the JSON shape of the HTTP API: the only place that builds dicts.
+
+Names come from the core's own tuples (``linkage.JOINTS``, ``schultz.MUSCLE_NAMES``,
+``limits.VERDICTS``, ``results.BALANCE_STATUSES``, ``posture.WARNINGS``), so the service's
+schema and this shape cannot drift apart. Numbers that are not finite (an unsolved L4/L5
+program) are reported as null. Each batch is turned into plain Python lists once
+(``tolist``): indexing those is far cheaper than indexing numpy arrays per value.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .errors import InvalidInput
+from .limits import VERDICTS
+from .linkage import JOINTS, SIDES
+from .lowback.chaffin import L5S1
+from .lowback.schultz import MUSCLE_NAMES
+from .posture import WARNING_MESSAGES, WARNINGS
+from .results import BALANCE_STATUSES, Analyses, L4L5Solutions
+
+# each warning as reported (code, message, field), in the columns of warning_flags
+WARNING_ITEMS: tuple[dict[str, str], ...] = tuple(
+    {"code": code, "message": WARNING_MESSAGES[code].format(thr), "field": ptr}
+    for code, ptr, thr in WARNINGS
+)
+L5S1_FIELDS = L5S1._fields
+
+
+def _num(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def _nums(a: Sequence[float]) -> list[float | None]:
+    return [v if math.isfinite(v) else None for v in a]
+
+
+def _verdict(code: int) -> str | None:
+    return VERDICTS[code] if code >= 0 else None
+
+
+class _Solutions:
+    """One L4/L5 program's results as lists, and one task's solution from them."""
+
+    __slots__ = ("c", "exceeds", "intensity", "muscles", "sa", "sl", "solved", "status")
+
+    def __init__(self, s: L4L5Solutions) -> None:
+        self.c, self.sa, self.sl = (
+            s.compression_n.tolist(),
+            s.shear_anterior_n.tolist(),
+            s.shear_lateral_n.tolist(),
+        )
+        self.intensity = s.intensity_n_per_cm2.tolist()
+        self.exceeds, self.solved = s.exceeds_capacity.tolist(), s.solved.tolist()
+        self.status = s.solver_status
+        self.muscles = s.muscles_n.tolist()
+
+    def item(self, i: int) -> dict[str, Any]:
+        return {
+            "compression_n": _num(self.c[i]),
+            "shear_anterior_n": _num(self.sa[i]),
+            "shear_lateral_n": _num(self.sl[i]),
+            "intensity_n_per_cm2": _num(self.intensity[i]),
+            "exceeds_capacity": self.exceeds[i],
+            "status": "solved" if self.solved[i] else "solver_failed",
+            "solver_status": self.status[i],
+            "muscles_n": dict(zip(MUSCLE_NAMES, _nums(self.muscles[i]), strict=True)),
+        }
+
+
+def solution(s: L4L5Solutions, i: int = 0) -> dict[str, Any]:
+    """One task's L4/L5 solution in the JSON shape (``low_back.l4l5.min_intensity``)."""
+    return _Solutions(s).item(i)
+
+
+def l4l5_distribution(pair: tuple[L4L5Solutions, L4L5Solutions]) -> dict[str, Any]:
+    """The answer of ``POST /v1/lowback/l4l5``."""
+    return {"min_intensity": solution(pair[0]), "min_compression": solution(pair[1])}
+
+
+def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
+    """Every task's analysis in the JSON shape, or its error, in order."""
+    pos = a.joint_position_m.tolist()
+    frc, mom = a.joint_force_n.tolist(), a.joint_moment_nm.tolist()
+    L = {name: getattr(a.l5s1, name).tolist() for name in L5S1_FIELDS}
+    l5_verdict = a.l5s1_verdict.tolist()
+    l4 = a.l4l5
+    mi, mc = _Solutions(l4.min_intensity), _Solutions(l4.min_compression)
+    l4_verdict = l4.verdict.tolist()
+    lF, lM = l4.load_force_local_n.tolist(), l4.load_moment_local_nm.tolist()
+    depth, width = l4.depth_m.tolist(), l4.width_m.tolist()
+    H, mass, pct = a.stature_m.tolist(), a.mass_kg.tolist(), a.percentile.tolist()
+    action, maximum = a.action_n.tolist(), a.maximum_n.tolist()
+    g = a.ground
+    R, Tz = g.reaction_n.tolist(), g.free_moment_nm.tolist()
+    shares, fpt = g.share.tolist(), g.foot_point_m.tolist()
+    b = a.balance
+    status, margin = b.status.tolist(), b.margin_m.tolist()
+    cop, cog = b.center_of_pressure_m.tolist(), b.center_of_gravity_m.tolist()
+    friction = b.friction_required.tolist()
+    res_F, res_M = a.max_force_residual_n.tolist(), a.max_moment_residual_nm.tolist()
+    flags = a.warnings.tolist()
+
+    out: list[dict[str, Any] | InvalidInput] = []
+    for i, error in enumerate(a.errors):
+        if error is not None:
+            out.append(error)
+            continue
+        share = dict(zip(SIDES, shares[i], strict=True))
+        out.append(
+            {
+                "subject": {
+                    "sex": a.sex[i],
+                    "percentile": _num(pct[i]),
+                    "stature_m": H[i],
+                    "mass_kg": mass[i],
+                },
+                "joints": {
+                    j: {"position_m": p, "force_n": f, "moment_nm": m}
+                    for j, p, f, m in zip(JOINTS, pos[i], frc[i], mom[i], strict=True)
+                },
+                "low_back": {
+                    "l5s1": {
+                        **{name: L[name][i] for name in L5S1_FIELDS},
+                        "verdict": VERDICTS[l5_verdict[i]],
+                    },
+                    "l4l5": {
+                        "min_intensity": mi.item(i),
+                        "min_compression": mc.item(i),
+                        "verdict": _verdict(l4_verdict[i]),
+                        "load_local": {"force_n": lF[i], "moment_nm": lM[i]},
+                        "trunk": {"depth_m": depth[i], "width_m": width[i]},
+                    },
+                },
+                "limits": {"action_n": action[i], "maximum_n": maximum[i]},
+                "ground": {
+                    "reaction_n": R[i],
+                    "free_moment_nm": Tz[i],
+                    "feet": {
+                        s: {
+                            "force_n": [share[s] * r for r in R[i]],
+                            "point_m": fpt[i][k],
+                            "free_moment_nm": share[s] * Tz[i],
+                        }
+                        for k, s in enumerate(SIDES)
+                    },
+                },
+                "balance": {
+                    "status": BALANCE_STATUSES[status[i]],
+                    "center_of_pressure_m": cop[i],
+                    "center_of_gravity_m": cog[i],
+                    "support_polygon_m": b.support_polygon_m[i].tolist(),
+                    "stability_region_m": b.stability_region_m[i].tolist(),
+                    "margin_m": _num(margin[i]),
+                    "load_share": share,
+                    "friction_required": friction[i],
+                },
+                "equilibrium": {
+                    "max_force_residual_n": res_F[i],
+                    "max_moment_residual_nm": res_M[i],
+                },
+                "warnings": [dict(WARNING_ITEMS[k]) for k, up in enumerate(flags[i]) if up],
+            }
+        )
+    return out
+
+
+def analysis(a: Analyses, i: int = 0) -> dict[str, Any]:
+    """Task ``i``'s analysis in the JSON shape of ``POST /v1/analyses`` (InvalidInput if
+    that task could not be analysed)."""
+    item = analyses(_take(a, i))[0]
+    if isinstance(item, InvalidInput):
+        raise item
+    return item
+
+
+def _take(a: Any, i: int) -> Any:
+    """Task ``i`` of a result as a batch of one (nested dataclasses, NamedTuples, arrays)."""
+    if isinstance(a, np.ndarray):
+        return a[i : i + 1]
+    if isinstance(a, tuple) and hasattr(a, "_fields"):
+        return type(a)(*(_take(x, i) for x in a))
+    if isinstance(a, tuple):
+        return a[i : i + 1]
+    return type(a)(**{k: _take(getattr(a, k), i) for k in a.__dataclass_fields__})

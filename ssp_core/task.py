@@ -1,0 +1,335 @@
+"""The input: a task (subject, posture, hand loads, options) and the L4/L5 load.
+
+These pydantic models hold every rule of the input once: types, ranges (from
+:mod:`ssp_core.data.constants`), required and forbidden fields, and the cross-field
+rules (one subject form, ordered limits). The HTTP service documents and validates
+requests with them, and a Python caller gets the same checks and the same errors
+(:func:`Task.from_dict` lists every bad field, see :mod:`ssp_core.validation`).
+Strict JSON types: numbers only, no NaN or infinity, no unknown fields. Angles are in
+degrees here, at the edge; the computation converts them once.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+from pydantic_core import PydanticCustomError
+
+from .data import constants as K
+from .validation import fmt as _fmt
+from .validation import validate
+
+Sex = Literal["male", "female"]
+Support = Literal["both", "right", "left"]
+# the named limit pairs (action, maximum), N: their sources are in data/constants.py
+NAMED_LIMITS_N = {"niosh": K.NIOSH_LIMITS_N, "3dsspp": K.THREEDSSPP_LIMITS_N}
+
+
+def quantity(rng: tuple[float, float], unit: str, text: str, **kw: Any) -> Any:
+    """A bounded input number: ``ge``/``le`` from ``rng``, its unit and range in words."""
+    lo, hi = rng
+    u = f" {unit}" if unit else ""
+    return Field(
+        ge=lo,
+        le=hi,
+        description=f"{text} Range {_fmt(lo)} to {_fmt(hi)}{u}.",
+        json_schema_extra={"x-unit": unit} if unit else None,
+        **kw,
+    )
+
+
+class RequestModel(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+L4L5Force = Annotated[
+    list[Annotated[float, Field(ge=-K.L4L5_FORCE_LIMIT_N, le=K.L4L5_FORCE_LIMIT_N)]],
+    Field(min_length=3, max_length=3),
+]
+L4L5Moment = Annotated[
+    list[Annotated[float, Field(ge=-K.L4L5_MOMENT_LIMIT_NM, le=K.L4L5_MOMENT_LIMIT_NM)]],
+    Field(min_length=3, max_length=3),
+]
+
+
+# --- the task (request of POST /v1/analyses) ------------------------------------------------
+
+
+class Subject(RequestModel):
+    """Sex with either a population `percentile` or both `stature_m` and `mass_kg`."""
+
+    sex: Sex = Field(description="Sex of the population or subject.")
+    percentile: float | None = quantity(
+        K.PERCENTILE_RANGE,
+        "",
+        "Population percentile of stature and body mass (3DSSPP population, MODEL.md §2); "
+        "give this or both stature_m and mass_kg.",
+        default=None,
+    )
+    stature_m: float | None = quantity(
+        K.STATURE_RANGE_M, "m", "Stature; with mass_kg, instead of percentile.", default=None
+    )
+    mass_kg: float | None = quantity(
+        K.MASS_RANGE_KG, "kg", "Body mass; with stature_m, instead of percentile.", default=None
+    )
+
+    @model_validator(mode="after")
+    def _one_form(self) -> Subject:
+        accepted = "percentile alone, or stature_m with mass_kg"
+        explicit = (self.stature_m is not None, self.mass_kg is not None)
+        if self.percentile is not None and any(explicit):
+            raise PydanticCustomError(
+                "subject_form",
+                "give either percentile or stature_m and mass_kg, not both",
+                {"field": "percentile", "accepted": accepted},
+            )
+        if self.percentile is None and not all(explicit):
+            missing = "mass_kg" if explicit[0] else "stature_m" if explicit[1] else "percentile"
+            raise PydanticCustomError(
+                "subject_form", "is required", {"field": missing, "accepted": accepted}
+            )
+        return self
+
+
+class Segment(RequestModel):
+    """Direction of an arm segment: elevation and azimuth (MODEL.md §3)."""
+
+    vertical_deg: float = quantity(
+        K.ARM_VERTICAL_RANGE_DEG,
+        "deg",
+        "Elevation e above the horizontal plane: -90 straight down, 0 horizontal, 90 straight up.",
+    )
+    horizontal_deg: float = quantity(
+        K.ARM_HORIZONTAL_RANGE_DEG,
+        "deg",
+        "Azimuth a of the horizontal projection, from this side's lateral direction toward "
+        "forward: 0 out to the side, 90 forward, 180 across the body, negative backward.",
+    )
+
+
+class Trunk(RequestModel):
+    """The hip-centre to shoulder-centre axis and the shoulder line (MODEL.md §3)."""
+
+    flexion_deg: float = quantity(
+        K.TRUNK_FLEXION_RANGE_DEG,
+        "deg",
+        "Flexion f: angle between the axis projected on the sagittal plane and forward "
+        "horizontal; 90 erect, 0 horizontal forward, above 90 leaning back.",
+    )
+    lateral_bend_deg: float = quantity(
+        K.LATERAL_BEND_RANGE_DEG,
+        "deg",
+        "Lateral bend b: angle between the axis and the sagittal plane, positive to the right.",
+    )
+    axial_rotation_deg: float = quantity(
+        K.AXIAL_ROTATION_RANGE_DEG,
+        "deg",
+        "Axial rotation r of the shoulder line about the axis, right-hand rule "
+        "(upright: counter-clockwise seen from above, right shoulder forward).",
+    )
+
+
+class Side(RequestModel):
+    """One side's arm segments and sagittal leg angles."""
+
+    upper_arm: Segment = Field(description="Shoulder to elbow.")
+    forearm: Segment = Field(description="Elbow to centre of grip.")
+    upper_leg_deg: float = quantity(
+        K.LEG_RANGE_DEG,
+        "deg",
+        "Angle of the knee-to-hip vector from forward horizontal toward up, seen from the "
+        "right; 90 standing, above 90 hips behind the knees (squat).",
+    )
+    lower_leg_deg: float = quantity(
+        K.LEG_RANGE_DEG,
+        "deg",
+        "Angle of the ankle-to-knee vector from forward horizontal toward up, seen from the "
+        "right; 90 standing, below 90 knees forward of the ankles.",
+    )
+
+
+class Posture(RequestModel):
+    """Michigan posture angles, fixed to the global planes and independent of each other."""
+
+    trunk: Trunk
+    right: Side
+    left: Side
+
+
+class HandLoad(RequestModel):
+    """The force acting on one hand: magnitude along (cos e cos a, cos e sin a, sin e)."""
+
+    magnitude_n: float = quantity(
+        (0.0, K.HAND_LOAD_MAX_N), "N", "Magnitude of the force on the hand (a held mass × g)."
+    )
+    vertical_deg: float = quantity(
+        K.HAND_LOAD_VERTICAL_RANGE_DEG,
+        "deg",
+        "Elevation e of the force: -90 straight down (holding a weight), 90 straight up.",
+    )
+    horizontal_deg: float = quantity(
+        K.HAND_LOAD_HORIZONTAL_RANGE_DEG,
+        "deg",
+        "Azimuth a of the force from +X (the subject's right) toward +Y (forward), the "
+        "same for both hands (not mirrored): 90 pulls the hand forward, -90 pushes it back.",
+    )
+
+
+class HandLoads(RequestModel):
+    """Loads on the hands; an absent (or null) hand carries no load."""
+
+    right: HandLoad | None = Field(default=None, description="Load on the right hand.")
+    left: HandLoad | None = Field(default=None, description="Load on the left hand.")
+
+
+class CustomLimits(RequestModel):
+    """Your own pair of compression limits."""
+
+    action_n: float = Field(
+        gt=0,
+        le=K.CUSTOM_LIMIT_MAX_N,
+        description="Action limit; below maximum_n. "
+        f"Above 0, at most {_fmt(K.CUSTOM_LIMIT_MAX_N)} N.",
+        json_schema_extra={"x-unit": "N"},
+    )
+    maximum_n: float = Field(
+        gt=0,
+        le=K.CUSTOM_LIMIT_MAX_N,
+        description="Maximum permissible limit; above action_n. "
+        f"Above 0, at most {_fmt(K.CUSTOM_LIMIT_MAX_N)} N.",
+        json_schema_extra={"x-unit": "N"},
+    )
+
+    @model_validator(mode="after")
+    def _ordered(self) -> CustomLimits:
+        if not self.action_n < self.maximum_n:
+            raise PydanticCustomError(
+                "limits_order",
+                "the action limit must be below the maximum limit",
+                {
+                    "field": "action_n",
+                    "accepted": f"0 < action_n < maximum_n <= {_fmt(K.CUSTOM_LIMIT_MAX_N)} N",
+                },
+            )
+        return self
+
+
+class TrunkSize(RequestModel):
+    """Trunk depth and width at L4/L5 for the Schultz–Andersson model (MODEL.md §7)."""
+
+    depth_m: float = quantity(K.TRUNK_DEPTH_RANGE_M, "m", "Trunk depth D_t at L4/L5.")
+    width_m: float = quantity(K.TRUNK_WIDTH_RANGE_M, "m", "Trunk width W_t at L4/L5.")
+
+
+def _limits_kind(value: Any) -> str | None:
+    if isinstance(value, str):
+        return "named"
+    if isinstance(value, dict | CustomLimits):
+        return "custom"
+    return None
+
+
+NIOSH_TEXT = "niosh = {:g}/{:g} N (NIOSH 1981)".format(*K.NIOSH_LIMITS_N)
+THREEDSSPP_TEXT = "3dsspp = {:g}/{:g} N (the 3DSSPP program)".format(*K.THREEDSSPP_LIMITS_N)
+
+LimitsChoice = Annotated[
+    Annotated[Literal["niosh", "3dsspp"], Tag("named")] | Annotated[CustomLimits, Tag("custom")],
+    Discriminator(
+        _limits_kind,
+        custom_error_type="limits_type",
+        custom_error_message="must be a limits name or an object",
+        custom_error_context={"accepted": '"niosh" | "3dsspp" | {"action_n", "maximum_n"}'},
+    ),
+]
+
+
+class Options(RequestModel):
+    """How to analyse; every option has a default."""
+
+    limits: LimitsChoice = Field(
+        default="niosh",
+        description="Compression limits (action, maximum) for the verdicts: "
+        f"{NIOSH_TEXT}, {THREEDSSPP_TEXT}, or your own pair.",
+    )
+    trunk: TrunkSize | None = Field(
+        default=None,
+        description="Trunk size at L4/L5; absent = scaled from the subject's stature and mass.",
+    )
+    intensity_cap_n_per_cm2: float = quantity(
+        K.INTENSITY_CAP_RANGE_N_PER_CM2,
+        "N/cm²",
+        "Largest muscle stress of the L4/L5 minimum-compression solution (σ_max).",
+        default=K.INTENSITY_CAP_DEFAULT_N_PER_CM2,
+    )
+    support: Support = Field(default="both", description="Which feet stand on the ground.")
+
+    @property
+    def limits_n(self) -> tuple[float, float]:
+        """(action, maximum) compression limits, N."""
+        lim = self.limits
+        if isinstance(lim, CustomLimits):
+            return lim.action_n, lim.maximum_n
+        return NAMED_LIMITS_N[lim]
+
+
+class Task(RequestModel):
+    """One task: a subject in a posture holding loads. `POST /v1/analyses`."""
+
+    subject: Subject
+    posture: Posture
+    hand_loads: HandLoads | None = Field(default=None, description="Absent = no hand loads.")
+    options: Options | None = Field(default=None, description="Absent = every default.")
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | Task) -> Task:
+        """The task from the JSON shape of ``POST /v1/analyses``; InvalidInput lists every
+        bad field (pointer, message, accepted), as the HTTP API does."""
+        return validate(cls, data)
+
+    @property
+    def loads(self) -> HandLoads:
+        """The hand loads, none when absent."""
+        return self.hand_loads if self.hand_loads is not None else _NO_LOADS
+
+    @property
+    def settings(self) -> Options:
+        """The options, every default when absent."""
+        return self.options if self.options is not None else _DEFAULTS
+
+
+_NO_LOADS = HandLoads()
+_DEFAULTS = Options()
+
+
+class L4L5Load(RequestModel):
+    """The L4/L5 load in the local frame of MODEL.md §7: (lateral right, anterior, axial up)."""
+
+    force_n: L4L5Force = Field(
+        description="Resultant force at L4/L5 of everything above it (MODEL.md §1), local frame "
+        "[lateral, anterior, axial]; an upright trunk carrying 450 N is [0, 0, -450]. "
+        f"Each component from {-K.L4L5_FORCE_LIMIT_N:g} to {K.L4L5_FORCE_LIMIT_N:g} N [N].",
+        json_schema_extra={"x-unit": "N"},
+    )
+    moment_nm: L4L5Moment = Field(
+        description="Resultant moment at L4/L5 about the joint centre, local frame "
+        "[lateral, anterior, axial]; a forward-held load gives a negative lateral "
+        "component (flexing). "
+        f"Each component from {-K.L4L5_MOMENT_LIMIT_NM:g} to {K.L4L5_MOMENT_LIMIT_NM:g} N·m "
+        "[N·m].",
+        json_schema_extra={"x-unit": "N·m"},
+    )
+    trunk: TrunkSize
+    intensity_cap_n_per_cm2: float = quantity(
+        K.INTENSITY_CAP_RANGE_N_PER_CM2,
+        "N/cm²",
+        "Largest muscle stress of the minimum-compression solution (σ_max).",
+        default=K.INTENSITY_CAP_DEFAULT_N_PER_CM2,
+    )
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | L4L5Load) -> L4L5Load:
+        """The load from the JSON shape of ``POST /v1/lowback/l4l5``; InvalidInput if bad."""
+        return validate(cls, data)
