@@ -4,7 +4,7 @@
   Python's ``json`` is the fallback, because it reads the literals ``NaN`` and
   ``Infinity``: the body is then well-formed enough for validation to name the field
   (422) instead of a bare 400.
-- Responses are the core's JSON-ready dicts, written by orjson without passing through
+- Responses are what ssp_core.encode builds, written by orjson without passing through
   pydantic again; the ``response_model`` of each route documents them.
 - An unexpected exception in a route answers a 500 problem and is logged there.
 """
@@ -37,7 +37,7 @@ from .errors import (
 
 
 class JSONResponse(StarletteJSONResponse):
-    """``application/json`` written by orjson (the core's dicts hold plain floats)."""
+    """``application/json`` written by orjson (ssp_core.encode builds plain floats)."""
 
     def render(self, content: Any) -> bytes:
         return orjson.dumps(content)

@@ -16,11 +16,11 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, RootModel, create_model
 
+from ssp_core.balance import STATUSES as BALANCE_STATUSES
 from ssp_core.encode import WARNING_ITEMS
 from ssp_core.limits import VERDICTS
 from ssp_core.linkage import JOINTS
 from ssp_core.lowback.schultz import MUSCLE_NAMES
-from ssp_core.results import BALANCE_STATUSES
 from ssp_core.task import (  # noqa: F401  (re-exported: the request bodies)
     CustomLimits,
     HandLoad,

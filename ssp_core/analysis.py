@@ -20,13 +20,14 @@ import numpy as np
 from . import balance as balance_mod
 from . import gcpause, linkage, statics
 from .anthropometry import Bodies, from_percentile, population_table
+from .balance import STATUSES as BALANCE_STATUSES
 from .data import constants as K
 from .errors import InvalidInput
 from .limits import verdict_codes
 from .linkage import ANKLES, JOINTS, SIDES
 from .lowback import chaffin, schultz
 from .posture import LEFT, RIGHT, leg_direction, limb_direction, warning_flags
-from .results import BALANCE_STATUSES, L4L5, Analyses, Balance, Ground, L4L5Solutions
+from .results import L4L5, Analyses, Balance, Ground, L4L5Solutions
 from .task import L4L5Load, Task
 from .vec import cross, dot, norm
 

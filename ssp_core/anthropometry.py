@@ -66,14 +66,6 @@ class Bodies(NamedTuple):
         """Another body dimension of §2 (trunk_axis, shoulder_width, ...)."""
         return DIMS[name] * self.stature_m
 
-    def weight_n(self, link: str) -> np.ndarray:
-        """Weight of a segment (N, positive)."""
-        return LINKS[link]["weight_per_body_weight"] * self.body_weight_n
-
-
-def com_fraction(link: str) -> float:
-    return float(LINKS[link]["com_fraction"])
-
 
 def population_table() -> dict[str, object]:
     """The population table and the segment table in use, JSON-ready, with sources."""

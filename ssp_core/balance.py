@@ -14,7 +14,7 @@ from .data import constants as K
 
 Point = tuple[float, float]
 
-STATUSES = ("acceptable", "critical", "unacceptable")
+STATUSES = ("acceptable", "critical", "unacceptable")  # balance status codes, in order
 
 
 def convex_hull(points: Sequence[Point], eps: float = 1e-12) -> list[Point]:

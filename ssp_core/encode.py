@@ -15,13 +15,14 @@ from typing import Any
 
 import numpy as np
 
+from .balance import STATUSES as BALANCE_STATUSES
 from .errors import InvalidInput
 from .limits import VERDICTS
 from .linkage import JOINTS, SIDES
 from .lowback.chaffin import L5S1
 from .lowback.schultz import MUSCLE_NAMES
 from .posture import WARNING_MESSAGES, WARNINGS
-from .results import BALANCE_STATUSES, Analyses, L4L5Solutions
+from .results import Analyses, L4L5Solutions
 
 # each warning as reported (code, message, field), in the columns of warning_flags
 WARNING_ITEMS: tuple[dict[str, str], ...] = tuple(

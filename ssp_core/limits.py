@@ -13,11 +13,3 @@ def verdict_codes(
     """0, 1 or 2 (index into VERDICTS): C < AL; AL <= C <= MPL; C > MPL. NaN -> -1."""
     code = np.where(compression_n < action_n, 0, np.where(compression_n <= maximum_n, 1, 2))
     return np.where(np.isnan(compression_n), -1, code)
-
-
-def verdict(compression_n: float, action_n: float, maximum_n: float) -> str | None:
-    """The verdict for one compression (None when the compression is unknown)."""
-    c = int(
-        verdict_codes(np.array([compression_n]), np.array([action_n]), np.array([maximum_n]))[0]
-    )
-    return VERDICTS[c] if c >= 0 else None

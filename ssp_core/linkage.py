@@ -16,10 +16,8 @@ import numpy as np
 
 from .anthropometry import DIMS, LINKS, Bodies
 from .data import constants as K
-from .posture import LEFT, RIGHT, trunk_axes
+from .posture import LEFT, RIGHT, SIDES, trunk_axes
 from .vec import norm
-
-SIDES = ("right", "left")
 
 #: the joints reported, in order; the link model's points are these and the shoulder centre
 JOINTS = (

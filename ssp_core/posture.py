@@ -12,6 +12,7 @@ import numpy as np
 from .data import constants as K
 from .vec import vec3
 
+SIDES = ("right", "left")  # every per-side list of the model is in this order
 RIGHT, LEFT = 1.0, -1.0
 
 
@@ -66,7 +67,7 @@ WARNING_MESSAGES = {
 WARNINGS: tuple[tuple[str, str, float], ...] = (
     *(
         row
-        for side in ("right", "left")
+        for side in SIDES
         for row in (
             ("elbow_angle_small", f"/posture/{side}/forearm", K.WARN_ELBOW_INCLUDED_MIN_DEG),
             ("knee_flexion_large", f"/posture/{side}/lower_leg_deg", K.WARN_KNEE_FLEXION_MAX_DEG),

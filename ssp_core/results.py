@@ -15,8 +15,6 @@ import numpy as np
 from .errors import InvalidInput
 from .lowback.chaffin import L5S1
 
-BALANCE_STATUSES = ("acceptable", "critical", "unacceptable")
-
 
 @dataclass(frozen=True, slots=True)
 class L4L5Solutions:
@@ -65,7 +63,7 @@ class Balance:
     """Balance (docs/model.md §9). The polygons differ in size between tasks (one foot or
     two), so they are a tuple of (k, 2) arrays, counter-clockwise."""
 
-    status: np.ndarray  # (n,) index into BALANCE_STATUSES
+    status: np.ndarray  # (n,) index into balance.STATUSES
     center_of_pressure_m: np.ndarray  # (n, 2)
     center_of_gravity_m: np.ndarray  # (n, 3) of the body weights
     margin_m: np.ndarray  # (n,) signed, positive inside; NaN if the COP is undefined

@@ -83,7 +83,7 @@ def _free_bodies() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
 
 
 BEYOND = _beyond()
-FREE_BODIES, _B, _A = _free_bodies()
+_, _B, _A = _free_bodies()
 # The audit's incidence on (reported joint loads, items) side by side, with a last row
 # for the whole body (every item, no joint).
 _AUDIT = np.vstack([np.hstack([_B, _A]), np.r_[np.zeros(len(JOINTS)), np.ones(len(ITEMS))]])

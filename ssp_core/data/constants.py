@@ -7,8 +7,6 @@ live here so that each has one home and a comment saying where it comes from.
 
 from __future__ import annotations
 
-import math
-
 # --- §1 frame and units ----------------------------------------------------------
 G_M_PER_S2 = 9.81  # docs/model.md §1 (standard gravity rounded as in 3DSSPP)
 
@@ -80,5 +78,3 @@ CUSTOM_LIMIT_MAX_N = 20_000.0  # docs/model.md §8
 # Holbein & Chaffin 1997: people move their CoG to 84-99 % of the way to the edge of
 # the base of support (89 % holding a load); docs/model.md §9 takes 0.9.
 STABILITY_REGION_FACTOR = 0.9
-
-DEG = math.pi / 180.0

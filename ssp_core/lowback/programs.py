@@ -197,10 +197,6 @@ class CompiledProgram:
             self.trace.append(p.copy())
         return _solution(self._solver.solve())
 
-    def dense_A(self, p: np.ndarray) -> np.ndarray:
-        """Clarabel's constraint matrix at ``p``, dense (for checks of the layout)."""
-        return self._matrix(self._A_values(p)).toarray()
-
     def bare_solver(self, p: np.ndarray) -> tuple[clarabel.DefaultSolver, np.ndarray]:
         """A separate Clarabel solver with this program's matrices at ``p``, and its ``b``.
 
@@ -218,7 +214,3 @@ class CompiledProgram:
             self.P, self.q, self._matrix(self._A_values(p)), self.rhs(p), self._cones, settings
         )
         return _solution(solver.solve())
-
-    @staticmethod
-    def default_settings() -> clarabel.DefaultSettings:
-        return _settings()

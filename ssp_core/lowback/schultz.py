@@ -30,19 +30,18 @@ from scipy.linalg.lapack import dgesv
 
 from ..data import constants as K
 from ..data import table
+from ..posture import SIDES
 from .programs import ACCEPTED, CompiledProgram, Solution, tight_settings, unscaled_settings
 
 _M = table("muscles")
 MUSCLE_ORDER: tuple[str, ...] = tuple(_M["order"])
-MUSCLE_NAMES: tuple[str, ...] = tuple(
-    f"{side}_{name}" for side in ("right", "left") for name in MUSCLE_ORDER
-)
+MUSCLE_NAMES: tuple[str, ...] = tuple(f"{side}_{name}" for side in SIDES for name in MUSCLE_ORDER)
 N_MUSCLES = len(MUSCLE_NAMES)
 
 
-def _geometry() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _geometry() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per muscle (right five, then left five): area fraction, pull direction d (l, a, n),
-    centroid offsets (lateral/W, anterior/D); and the mirror permutation."""
+    centroid offsets (lateral/W, anterior/D)."""
     frac, d, lat, ant = [], [], [], []
     for sign in (1.0, -1.0):
         for name in MUSCLE_ORDER:
@@ -52,12 +51,10 @@ def _geometry() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndar
             d.append((sign * dl, da, dn))
             lat.append(sign * m["lateral_per_width"])
             ant.append(m["anterior_per_depth"])
-    n = len(MUSCLE_ORDER)
-    mirror = np.r_[np.arange(n, 2 * n), np.arange(n)]
-    return np.array(frac), np.array(d), np.array(lat), np.array(ant), mirror
+    return np.array(frac), np.array(d), np.array(lat), np.array(ant)
 
 
-AREA_FRACTION, DIRECTION, LATERAL, ANTERIOR, MIRROR = _geometry()
+AREA_FRACTION, DIRECTION, LATERAL, ANTERIOR = _geometry()
 
 # Moment of a unit intensity about L4/L5, per (D W² 10⁴): (p / W) x d * fraction, split into
 # the part independent of rho = D / W (G0) and the part proportional to it (G1).
