@@ -173,7 +173,7 @@ def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
 def analysis(a: Analyses, i: int = 0) -> dict[str, Any]:
     """Task ``i``'s analysis in the JSON shape of ``POST /v1/analyses`` (InvalidInput if
     that task could not be analysed)."""
-    item = analyses(_take(a, i))[0]
+    item = analyses(a if len(a) == 1 else _take(a, i))[0]
     if isinstance(item, InvalidInput):
         raise item
     return item
