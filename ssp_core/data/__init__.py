@@ -10,7 +10,7 @@ from typing import Any
 
 @cache
 def table(name: str) -> dict[str, Any]:
-    """The parsed JSON table ``name`` (``population``, ``segments`` or ``muscles``)."""
+    """The parsed JSON table ``name`` (population, segments, muscles, strength)."""
     text = resources.files(__package__).joinpath(f"{name}.json").read_text(encoding="utf-8")
     data: dict[str, Any] = json.loads(text)
     return data

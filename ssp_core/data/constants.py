@@ -81,4 +81,27 @@ CUSTOM_LIMIT_MAX_N = 20_000.0  # MODEL.md §8
 # the base of support (89 % holding a load); MODEL.md §9 takes 0.9.
 STABILITY_REGION_FACTOR = 0.9
 
+# --- §15 joint strength (coefficients and NIOSH strength limits in strength.json) -----------
+# docs/model.md §15.1: a demand under this magnitude counts as 0 and takes the joint's
+# first-named direction (so round-off near 0 cannot flip a direction back and forth).
+STRENGTH_ZERO_DEMAND_NM = 1e-6
+# docs/model.md §15.1: the elbow's hinge axis u_upper x u_fore is ill-defined when the
+# arm is nearly straight or folded; outside this included-angle band the fallback axis is used
+ELBOW_HINGE_INCLUDED_RANGE_DEG = (10.0, 170.0)
+# docs/model.md §15.1: |u_upper x Z| under this, the upper arm counts as vertical (axis X)
+ELBOW_VERTICAL_UPPER_ARM_SIN = 0.1
+
+# --- §16 summary -------------------------------------------------------------------------
+# docs/model.md §16: Chaffin's L5/S1 model is sagittal; above this off-sagittal moment
+# (sqrt(lateral bending^2 + twisting^2) at L5/S1) the sagittal_back_model warning is raised.
+# The threshold is the model's choice (docs/model.md §16), not a published value.
+SAGITTAL_OFF_AXIS_MOMENT_NM = 20.0
+
+# --- §17 maximum acceptable hand load ------------------------------------------------------
+MAX_LOAD_GRID_STEPS = 64  # docs/model.md §17.2: loads k cap / 64, k = 1..64, in one batch
+MAX_LOAD_TOLERANCE_N = 0.1  # docs/model.md §17.2: bisect until the ends are under 0.1 N apart
+# docs/model.md §17.1: evaluate at the cap times this, so that round-off at an exact
+# lift-off cap does not trip the lift-off rule of §5
+MAX_LOAD_CAP_FACTOR = 1.0 - 1e-9
+
 DEG = math.pi / 180.0

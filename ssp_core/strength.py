@@ -1,0 +1,484 @@
+"""docs/model.md §15: joint strength — each joint's demand and the percent of the
+population strong enough for it, for a batch (arrays of shape (n, len(ENTRIES))).
+
+Two steps, both vectorised over the batch:
+
+- :func:`demands` resolves the joint loads of §5 (global frame, the §1 convention) on
+  anatomical axes: a signed demand per entry (the moment the muscles must supply), its
+  direction and, for the legs, the joint angle;
+- :func:`assess` compares each demand with the population's strength for that direction:
+  the lower limbs' default curves (Anderson, Madigan & Nussbaum 2007, in
+  ``data/strength.json``) or a table the request supplies (:class:`StrengthOptions`).
+
+:func:`task_json` turns one task's row into the API's ``strength`` object.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Annotated, Any, Literal, NamedTuple
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from scipy.special import ndtr
+
+from .data import constants as K
+from .data import table
+from .linkage import JOINTS
+from .vec import cross, dot, norm
+
+SIDES = ("right", "left")
+
+#: the API's strength entries, in its order (a tie for the weakest goes to the first)
+ENTRIES = STRENGTH_ENTRIES = (
+    "right_hip", "right_knee", "right_ankle",
+    "left_hip", "left_knee", "left_ankle",
+    "right_elbow", "left_elbow",
+    "right_shoulder_sagittal", "right_shoulder_frontal",
+    "left_shoulder_sagittal", "left_shoulder_frontal",
+    "torso_sagittal", "torso_lateral", "torso_twist",
+)  # fmt: skip
+ENTRY = {name: k for k, name in enumerate(ENTRIES)}
+
+# Each entry's joint (the first part of its table keys) and its directions: the first
+# for a positive demand (and a zero one), the second for a negative demand. The torso's
+# lateral bending and twisting are compared by magnitude: one direction for both signs.
+_KIND_DIRECTIONS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "hip": ("hip", ("extension", "flexion")),
+    "knee": ("knee", ("extension", "flexion")),
+    "ankle": ("ankle", ("plantarflexion", "dorsiflexion")),
+    "elbow": ("elbow", ("flexion", "extension")),
+    "shoulder_sagittal": ("shoulder", ("flexion", "extension")),
+    "shoulder_frontal": ("shoulder", ("abduction", "adduction")),
+    "torso_sagittal": ("torso", ("extension", "flexion")),
+    "torso_lateral": ("torso", ("lateral_bending",)),
+    "torso_twist": ("torso", ("twisting",)),
+}
+
+
+def _kind(entry: str) -> str:
+    return entry.split("_", 1)[1] if entry.startswith(SIDES) else entry
+
+
+#: each entry's (positive, negative) direction names
+ENTRY_DIRECTIONS: dict[str, tuple[str, str]] = {
+    e: (d[0], d[-1]) for e in ENTRIES for d in (_KIND_DIRECTIONS[_kind(e)][1],)
+}
+#: every direction name; Strength.direction holds indices into this tuple
+DIRECTIONS = tuple(dict.fromkeys(d for _, ds in _KIND_DIRECTIONS.values() for d in ds))
+#: the population tables a request may give (docs/model.md §15.3), then the lower limbs'
+TABLE_KEYS = (
+    "elbow_flexion", "elbow_extension",
+    "shoulder_flexion", "shoulder_extension", "shoulder_abduction", "shoulder_adduction",
+    "torso_extension", "torso_flexion", "torso_lateral_bending", "torso_twisting",
+    "hip_extension", "hip_flexion", "knee_extension", "knee_flexion",
+    "ankle_plantarflexion", "ankle_dorsiflexion",
+)  # fmt: skip
+_TABLE = {key: k for k, key in enumerate(TABLE_KEYS)}
+#: (entries, sign): the table key index and direction index for a positive / negative demand
+_KEY = np.array(
+    [[_TABLE[f"{_KIND_DIRECTIONS[_kind(e)][0]}_{d}"] for d in ENTRY_DIRECTIONS[e]] for e in ENTRIES]
+)
+_DIRECTION = np.array([[DIRECTIONS.index(d) for d in ENTRY_DIRECTIONS[e]] for e in ENTRIES])
+_COLUMNS = np.arange(len(ENTRIES))
+
+AGE_GROUPS = ("18-25", "55-65", "over_65")
+SEXES = ("male", "female")
+#: where a percent capable comes from (Strength.source indexes this; -1: no table, null)
+SOURCES = ("anderson_2007", "request")
+#: Strength.verdict indexes this (-1: no percent capable, null)
+VERDICTS = ("above_design_limit", "between_limits", "below_upper_limit")
+
+_DATA = table("strength")
+
+
+def _default_coefficients() -> np.ndarray:
+    """(sexes x age groups, TABLE_KEYS, [c1, c2, c3_rad, cv]); NaN for keys without a curve."""
+    out = np.full((len(SEXES) * len(AGE_GROUPS), len(TABLE_KEYS), 4), np.nan)
+    for key, by_sex in _DATA["coefficients"].items():
+        for s, sex in enumerate(SEXES):
+            for a, age in enumerate(AGE_GROUPS):
+                c = by_sex[sex][age]
+                out[s * len(AGE_GROUPS) + a, _TABLE[key]] = (
+                    c["c1"],
+                    c["c2"],
+                    c["c3_rad"],
+                    c["sd_c1"] / c["c1"],  # CV: the SD is CV times the mean curve
+                )
+    return out
+
+
+_COEFFICIENTS = _default_coefficients()
+#: NIOSH (1981) strength limits by sex, percent capable: (design, upper)
+DEFAULT_LIMITS_PCT = {
+    sex: (float(_DATA["limits"][sex]["design_pct"]), float(_DATA["limits"][sex]["upper_pct"]))
+    for sex in SEXES
+}
+
+
+# -- options (the request's options.strength) ----------------------------------------------
+_STRICT = ConfigDict(strict=True, extra="forbid", frozen=True, allow_inf_nan=False)
+AgeGroup = Literal["18-25", "55-65", "over_65"]
+# The schema's key names come from TABLE_KEYS (one list; a test checks AgeGroup too).
+TableKey = Literal[TABLE_KEYS]  # type: ignore[valid-type]
+
+
+class StrengthTable(BaseModel):
+    """A population's strength for one joint and direction, constant over the joint angle."""
+
+    model_config = ConfigDict(
+        **_STRICT, json_schema_extra={"examples": [{"mean_nm": 60.0, "sd_nm": 15.0}]}
+    )
+
+    mean_nm: Annotated[float, Field(ge=0.0, description="mean strength (N·m)", examples=[60.0])]
+    sd_nm: Annotated[
+        float,
+        Field(gt=0.0, description="standard deviation of the strength (N·m)", examples=[15.0]),
+    ]
+
+
+class StrengthLimits(BaseModel):
+    """The design and upper limits (percent capable) a joint's verdict is judged by."""
+
+    model_config = ConfigDict(
+        **_STRICT, json_schema_extra={"examples": [{"design_pct": 99.0, "upper_pct": 25.0}]}
+    )
+
+    design_pct: Annotated[
+        float,
+        Field(
+            gt=0.0,
+            lt=100.0,
+            description="design limit: at or above it a joint is above_design_limit (%)",
+            examples=[99.0],
+        ),
+    ]
+    upper_pct: Annotated[
+        float,
+        Field(
+            gt=0.0,
+            lt=100.0,
+            description="upper limit: below it a joint is below_upper_limit (%)",
+            examples=[25.0],
+        ),
+    ]
+
+    @model_validator(mode="after")
+    def _ordered(self) -> StrengthLimits:
+        if not self.upper_pct < self.design_pct:
+            raise ValueError("upper_pct must be less than design_pct")
+        return self
+
+
+class StrengthOptions(BaseModel):
+    """``options.strength``: the population whose strength the demands are compared with."""
+
+    model_config = ConfigDict(
+        **_STRICT,
+        json_schema_extra={
+            "examples": [
+                {
+                    "age_group": "18-25",
+                    "tables": {"elbow_flexion": {"mean_nm": 60.0, "sd_nm": 15.0}},
+                    "limits": {"design_pct": 99.0, "upper_pct": 25.0},
+                }
+            ]
+        },
+    )
+
+    age_group: AgeGroup = Field(
+        default="18-25",
+        description="age group of the lower limbs' default strength curves "
+        "(Anderson, Madigan & Nussbaum 2007)",
+        examples=["18-25"],
+    )
+    tables: dict[TableKey, StrengthTable] = Field(
+        default_factory=dict,
+        description="the request's own population per joint and direction "
+        "(<joint>_<direction>); for hip_, knee_ and ankle_ keys it replaces the default curve",
+        examples=[{"elbow_flexion": {"mean_nm": 60.0, "sd_nm": 15.0}}],
+    )
+    limits: StrengthLimits | None = Field(
+        default=None,
+        description="design and upper limits (percent capable); default NIOSH 1981: "
+        "99 / 25 % for men, 75 / 1 % for women",
+        examples=[{"design_pct": 99.0, "upper_pct": 25.0}],
+    )
+
+
+DEFAULT_OPTIONS = StrengthOptions()
+
+
+# -- demands --------------------------------------------------------------------------------
+class Demands(NamedTuple):
+    """Each entry's demand, shape (n, len(ENTRIES)): ``demand_nm`` signed (the moment the
+    muscles supply, N·m; |demand| < 1e-6 is 0), ``angle_deg`` the joint angle of the
+    legs (NaN for the other entries), ``negative`` True where the demand's sign selects
+    the entry's second direction."""
+
+    demand_nm: np.ndarray
+    angle_deg: np.ndarray
+    negative: np.ndarray
+
+    @property
+    def direction(self) -> np.ndarray:
+        """Indices into DIRECTIONS, (n, len(ENTRIES))."""
+        out: np.ndarray = _DIRECTION[_COLUMNS, self.negative.astype(np.intp)]
+        return out
+
+
+def disc_axes(pelvic_rotation_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The L5/S1 disc's compression axis n and anterior shear axis s (docs/model.md §6),
+    each (n, 3), from the pelvic rotation rho (degrees): tilt beta = 40 deg + rho."""
+    beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
+    sb, cb = np.sin(beta), np.cos(beta)
+    zero = np.zeros_like(sb)
+    return np.stack([zero, sb, cb], axis=-1), np.stack([zero, cb, -sb], axis=-1)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    length = norm(v)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out: np.ndarray = v / length[..., None]
+    return out
+
+
+def elbow_axes(upper_arm: np.ndarray, forearm: np.ndarray) -> np.ndarray:
+    """The elbow's hinge axis (docs/model.md §15.1) for unit vectors (..., 3) of the upper
+    arm (shoulder -> elbow) and forearm (elbow -> grip): unit(u_upper x u_fore), turned to
+    point the way of the fallback axis; the fallback itself where the included angle is
+    outside 10..170 deg. The fallback is unit(u_upper x Z), or X for a vertical upper arm."""
+    z = np.zeros_like(upper_arm)
+    z[..., 2] = 1.0
+    side = cross(upper_arm, z)
+    vertical = norm(side) < K.ELBOW_VERTICAL_UPPER_ARM_SIN
+    side[vertical] = (1.0, 0.0, 0.0)
+    fallback = _unit(side)
+    # included angle between elbow -> shoulder (-u_upper) and elbow -> grip (u_fore)
+    cos_included = -dot(upper_arm, forearm)
+    lo, hi = np.radians(K.ELBOW_HINGE_INCLUDED_RANGE_DEG)
+    hinge = (cos_included < math.cos(lo)) & (cos_included > math.cos(hi))
+    n = _unit(cross(upper_arm, forearm))
+    n = np.where((dot(n, fallback) < 0.0)[..., None], -n, n)
+    out: np.ndarray = np.where(hinge[..., None], n, fallback)
+    return out
+
+
+_J = {name: j for j, name in enumerate(JOINTS)}
+
+
+def demands(
+    moment_nm: np.ndarray,
+    leg_deg: np.ndarray,
+    flexion_deg: np.ndarray,
+    arm_dir: np.ndarray,
+    trunk_axis: np.ndarray,
+    shoulder_line: np.ndarray,
+    disc_compression_axis: np.ndarray,
+    disc_shear_axis: np.ndarray,
+) -> Demands:
+    """Each entry's signed demand (docs/model.md §15.1) for a batch of n tasks.
+
+    ``moment_nm`` (n, len(JOINTS), 3): every joint's load moment (§1 convention, global
+    frame, N·m) in linkage.JOINTS order; ``leg_deg`` (n, 4) the leg angles in
+    linkage.LEG_SEGMENTS order (degrees); ``flexion_deg`` (n,) the trunk flexion f;
+    ``arm_dir`` (n, 4, 3) the arm segments' unit vectors in linkage.ARM_SEGMENTS order;
+    ``trunk_axis`` t and ``shoulder_line`` l (n, 3) of §3; the L5/S1 disc axes n and s
+    (n, 3) of §6 (:func:`disc_axes`).
+    """
+    n_tasks = moment_nm.shape[0]
+    demand = np.empty((n_tasks, len(ENTRIES)))
+    angle = np.full((n_tasks, len(ENTRIES)), np.nan)
+    M = moment_nm
+    a_forward = cross(trunk_axis, shoulder_line)  # a = t x l
+    for s, side in enumerate(SIDES):
+        upper_leg, lower_leg = leg_deg[:, 2 * s], leg_deg[:, 2 * s + 1]
+        hip, knee, ankle = (ENTRY[f"{side}_{j}"] for j in ("hip", "knee", "ankle"))
+        angle[:, hip] = upper_leg - flexion_deg  # thigh-to-trunk angle, 0 standing
+        angle[:, knee] = upper_leg - lower_leg  # knee flexion kappa
+        angle[:, ankle] = 90.0 - lower_leg  # dorsiflexion positive
+        demand[:, hip] = -M[:, _J[f"{side}_hip"], 0]  # extension
+        # the thigh lies behind the knee when the hip is behind it: +M_x extends the knee
+        demand[:, knee] = M[:, _J[f"{side}_knee"], 0]
+        demand[:, ankle] = -M[:, _J[f"{side}_ankle"], 0]  # plantarflexion
+        axis = elbow_axes(arm_dir[:, 2 * s], arm_dir[:, 2 * s + 1])
+        demand[:, ENTRY[f"{side}_elbow"]] = -dot(M[:, _J[f"{side}_elbow"]], axis)  # flexion
+        M_sh = M[:, _J[f"{side}_shoulder"]]
+        demand[:, ENTRY[f"{side}_shoulder_sagittal"]] = -dot(M_sh, shoulder_line)  # flexion
+        # abduction: about -a on the right, +a on the left (the mirror of each other)
+        abduction = dot(M_sh, a_forward)
+        demand[:, ENTRY[f"{side}_shoulder_frontal"]] = abduction if side == "right" else -abduction
+    M5 = M[:, _J["l5s1"]]
+    demand[:, ENTRY["torso_sagittal"]] = -M5[:, 0]  # §6's extension moment E
+    demand[:, ENTRY["torso_lateral"]] = -dot(M5, disc_shear_axis)
+    demand[:, ENTRY["torso_twist"]] = -dot(M5, disc_compression_axis)
+    demand[np.abs(demand) < K.STRENGTH_ZERO_DEMAND_NM] = 0.0
+    return Demands(demand_nm=demand, angle_deg=angle, negative=demand < 0.0)
+
+
+# -- percent capable ------------------------------------------------------------------------
+class Strength(NamedTuple):
+    """Each entry of each task, arrays (n, len(ENTRIES)) unless said otherwise.
+
+    ``direction`` indexes DIRECTIONS; ``mean_nm``, ``sd_nm``, ``percent_capable`` are NaN
+    where no table applies; ``verdict`` indexes VERDICTS and ``source`` SOURCES (-1:
+    none); ``out_of_range`` marks a default curve that has fallen to zero (the warning
+    ``strength_out_of_range``); ``design_pct`` and ``upper_pct`` (n,) the limits used.
+    """
+
+    direction: np.ndarray
+    angle_deg: np.ndarray
+    demand_nm: np.ndarray
+    mean_nm: np.ndarray
+    sd_nm: np.ndarray
+    percent_capable: np.ndarray
+    verdict: np.ndarray
+    source: np.ndarray
+    out_of_range: np.ndarray
+    design_pct: np.ndarray
+    upper_pct: np.ndarray
+
+    @property
+    def any_out_of_range(self) -> np.ndarray:
+        """(n,) True where some entry's default curve has fallen to zero."""
+        return np.asarray(self.out_of_range.any(axis=1), dtype=bool)
+
+
+def verdict_codes(
+    percent_capable: np.ndarray, design_pct: np.ndarray, upper_pct: np.ndarray
+) -> np.ndarray:
+    """Indices into VERDICTS: 0 at or above the design limit, 1 between the limits (the
+    upper one included), 2 below the upper limit; -1 where the percent is NaN. The limits
+    broadcast against ``percent_capable``."""
+    code = np.where(percent_capable >= design_pct, 0, np.where(percent_capable >= upper_pct, 1, 2))
+    out: np.ndarray = np.where(np.isnan(percent_capable), -1, code).astype(np.int8)
+    return out
+
+
+def assess(
+    d: Demands,
+    sex: Sequence[str],
+    mass_kg: np.ndarray,
+    stature_m: np.ndarray,
+    options: Sequence[StrengthOptions] | StrengthOptions = DEFAULT_OPTIONS,
+) -> Strength:
+    """Percent capable (docs/model.md §15.2–5) of every entry of n tasks.
+
+    ``sex`` is "male" or "female" per task; ``mass_kg`` and ``stature_m`` (n,) the
+    subject's; ``options`` one StrengthOptions per task (or one for all).
+    """
+    n = d.demand_nm.shape[0]
+    opts = [options] * n if isinstance(options, StrengthOptions) else list(options)
+    if len(opts) != n or len(sex) != n:
+        raise ValueError(f"{n} tasks, {len(sex)} sexes and {len(opts)} options")
+    sex_i = np.array([SEXES.index(s) for s in sex], dtype=np.intp).reshape(n)
+    age_i = np.array([AGE_GROUPS.index(o.age_group) for o in opts], dtype=np.intp).reshape(n)
+    sign = d.negative.astype(np.intp)
+    key = _KEY[_COLUMNS, sign]  # (n, entries): the table each demand is compared with
+    coef = _COEFFICIENTS[(sex_i * len(AGE_GROUPS) + age_i)[:, None], key]  # (n, entries, 4)
+    c1, c2, c3, cv = coef[..., 0], coef[..., 1], coef[..., 2], coef[..., 3]
+
+    # The default curves: T = c1 m g H cos(c2 (theta - c3)), zero past a quarter period.
+    phase = c2 * (np.radians(d.angle_deg) - c3)
+    scale = (mass_kg * K.G_M_PER_S2 * stature_m)[:, None]
+    has_curve = ~np.isnan(c1)
+    with np.errstate(invalid="ignore"):
+        in_range = np.abs(phase) < 0.5 * math.pi
+    mean = np.where(in_range, c1 * scale * np.cos(phase), np.where(has_curve, 0.0, np.nan))
+    sd = cv * mean
+
+    # The request's tables replace the default for their joint and direction.
+    requested = np.full((n, len(TABLE_KEYS), 2), np.nan)
+    for i, o in enumerate(opts):
+        for name, t in o.tables.items():
+            requested[i, _TABLE[name]] = (t.mean_nm, t.sd_nm)
+    req = requested[np.arange(n)[:, None], key]  # (n, entries, 2)
+    from_request = ~np.isnan(req[..., 0])
+    mean = np.where(from_request, req[..., 0], mean)
+    sd = np.where(from_request, req[..., 1], sd)
+    out_of_range = has_curve & ~in_range & ~from_request
+    source = np.where(from_request, 1, np.where(has_curve, 0, -1)).astype(np.int8)
+
+    with np.errstate(invalid="ignore", divide="ignore"):
+        percent = 100.0 * ndtr((mean - np.abs(d.demand_nm)) / sd)
+    percent = np.where(out_of_range, 0.0, percent)  # a fallen curve: nobody is capable
+
+    limits = np.array(
+        [
+            (o.limits.design_pct, o.limits.upper_pct)
+            if o.limits is not None
+            else DEFAULT_LIMITS_PCT[s]
+            for o, s in zip(opts, sex, strict=True)
+        ]
+    ).reshape(n, 2)
+    design, upper = limits[:, 0], limits[:, 1]
+    return Strength(
+        direction=d.direction,
+        angle_deg=d.angle_deg,
+        demand_nm=d.demand_nm,
+        mean_nm=mean,
+        sd_nm=sd,
+        percent_capable=percent,
+        verdict=verdict_codes(percent, design[:, None], upper[:, None]),
+        source=source,
+        out_of_range=out_of_range,
+        design_pct=design,
+        upper_pct=upper,
+    )
+
+
+# -- the API's shapes -----------------------------------------------------------------------
+def _num(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def task_json(s: Strength, i: int) -> dict[str, dict[str, Any]]:
+    """Task ``i``'s ``strength`` object: {entry: {direction, angle_deg, demand_nm, mean_nm,
+    sd_nm, percent_capable, verdict, source}}, null where no value applies."""
+    direction = s.direction[i].tolist()
+    angle, demand = s.angle_deg[i].tolist(), s.demand_nm[i].tolist()
+    mean, sd, pct = s.mean_nm[i].tolist(), s.sd_nm[i].tolist(), s.percent_capable[i].tolist()
+    verdict, source = s.verdict[i].tolist(), s.source[i].tolist()
+    return {
+        e: {
+            "direction": DIRECTIONS[direction[k]],
+            "angle_deg": _num(angle[k]),
+            "demand_nm": demand[k],
+            "mean_nm": _num(mean[k]),
+            "sd_nm": _num(sd[k]),
+            "percent_capable": _num(pct[k]),
+            "verdict": VERDICTS[verdict[k]] if verdict[k] >= 0 else None,
+            "source": SOURCES[source[k]] if source[k] >= 0 else None,
+        }
+        for k, e in enumerate(ENTRIES)
+    }
+
+
+#: the posture field each lower-limb entry's angle comes from (the warning's JSON pointer)
+OUT_OF_RANGE_FIELDS = {
+    f"{side}_{joint}": f"/posture/{side}/{field}"
+    for side in SIDES
+    for joint, field in (("hip", "upper_leg_deg"), ("knee", "lower_leg_deg"),
+                         ("ankle", "lower_leg_deg"))
+}  # fmt: skip
+OUT_OF_RANGE_MESSAGE = (
+    "the {entry} angle ({angle_deg:.4g} deg) is past the end of the {direction} strength "
+    "curve: mean strength 0, percent capable 0"
+)
+
+
+def out_of_range_warnings(s: Strength, i: int) -> list[dict[str, str]]:
+    """Task ``i``'s ``strength_out_of_range`` warnings, one per entry, {code, message, field}."""
+    return [
+        {
+            "code": "strength_out_of_range",
+            "message": OUT_OF_RANGE_MESSAGE.format(
+                entry=ENTRIES[k],
+                angle_deg=float(s.angle_deg[i, k]),
+                direction=DIRECTIONS[int(s.direction[i, k])],
+            ),
+            "field": OUT_OF_RANGE_FIELDS[ENTRIES[k]],
+        }
+        for k in np.flatnonzero(s.out_of_range[i]).tolist()
+    ]
