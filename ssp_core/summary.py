@@ -1,0 +1,148 @@
+"""docs/model.md §16: the summary — one answer from the back models, strength and balance,
+for a batch (arrays of shape (n,)).
+
+Each criterion has a level: 0 acceptable, 1 caution, 2 unacceptable. Compression: below
+the action limit, up to the maximum permissible limit, above it (or an L4/L5 solution
+beyond the muscles' capacity); strength: the weakest joint at or above the design
+limit, between the limits, below the upper limit (level 0 when no joint has a percent
+capable); balance: acceptable, critical, unacceptable. The status is the highest level,
+and the first criterion at that level limits.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from .balance import STATUSES as BALANCE_STATUSES
+from .data import constants as K
+from .limits import VERDICTS as COMPRESSION_VERDICTS
+from .limits import verdict_codes
+from .strength import ENTRIES
+from .strength import VERDICTS as STRENGTH_VERDICTS
+from .strength import verdict_codes as strength_verdict_codes
+
+COMPRESSION_MODELS = ("l5s1", "l4l5")
+STATUSES = ("acceptable", "caution", "unacceptable")
+#: the criteria in the order that breaks a tie for ``limiting`` (columns of Summary.levels)
+CRITERIA = ("compression", "strength", "balance")
+
+SAGITTAL_WARNING = {
+    "code": "sagittal_back_model",
+    "message": (
+        "the L5/S1 lateral bending and twisting moments (root sum of squares over "
+        f"{K.SAGITTAL_OFF_AXIS_MOMENT_NM:g} N·m) are outside Chaffin's sagittal L5/S1 "
+        "model; the three-dimensional L4/L5 model (low_back.l4l5) accounts for them"
+    ),
+    "field": "/posture/trunk",
+}
+
+
+class Summary(NamedTuple):
+    """The summary of n tasks, arrays (n,): ``compression_model`` indexes
+    COMPRESSION_MODELS, ``compression_verdict`` limits.VERDICTS, ``weakest_joint``
+    strength.ENTRIES (-1: no joint has a percent capable), ``strength_verdict``
+    strength.VERDICTS (-1: none), ``balance`` balance.STATUSES, ``status`` STATUSES,
+    ``limiting`` CRITERIA (-1: none); ``levels`` (n, 3) each criterion's level 0/1/2."""
+
+    compression_n: np.ndarray
+    compression_model: np.ndarray
+    compression_verdict: np.ndarray
+    weakest_joint: np.ndarray
+    weakest_percent_capable: np.ndarray
+    strength_verdict: np.ndarray
+    balance: np.ndarray
+    status: np.ndarray
+    limiting: np.ndarray
+    levels: np.ndarray
+
+
+def summarize(
+    l5s1_compression_n: np.ndarray,
+    l4l5_compression_n: np.ndarray,
+    action_n: np.ndarray,
+    maximum_n: np.ndarray,
+    exceeds_capacity: np.ndarray,
+    percent_capable: np.ndarray,
+    design_pct: np.ndarray,
+    upper_pct: np.ndarray,
+    balance_status: np.ndarray,
+) -> Summary:
+    """The summary (docs/model.md §16) of n tasks.
+
+    Compressions (N) and limits (N) are (n,); ``l4l5_compression_n`` is the minimum-
+    intensity solution's (NaN where it has none: the L5/S1 value governs);
+    ``exceeds_capacity`` (n,) bool that solution's flag; ``percent_capable`` (n,
+    len(ENTRIES)) NaN where an entry has none; ``design_pct``, ``upper_pct`` (n,) the
+    strength limits; ``balance_status`` (n,) indices into balance.STATUSES.
+    """
+    l4l5_governs = l4l5_compression_n > l5s1_compression_n  # NaN compares False: L5/S1
+    compression = np.where(l4l5_governs, l4l5_compression_n, l5s1_compression_n)
+    c_verdict = verdict_codes(compression, action_n, maximum_n).astype(np.int8)
+
+    # The weakest joint: the least percent capable, the first in ENTRIES on a tie.
+    has_pct = ~np.isnan(percent_capable)
+    weakest = np.argmin(np.where(has_pct, percent_capable, np.inf), axis=1)
+    rows = np.arange(percent_capable.shape[0])
+    any_pct = has_pct.any(axis=1)
+    weakest_pct = np.where(any_pct, percent_capable[rows, weakest], np.nan)
+    s_verdict = strength_verdict_codes(weakest_pct, design_pct, upper_pct)
+
+    levels = np.empty((compression.shape[0], len(CRITERIA)), dtype=np.int8)
+    # an L4/L5 solution beyond the muscles' capacity is unacceptable, whatever its value
+    levels[:, 0] = np.where(exceeds_capacity, 2, np.maximum(c_verdict, 0))
+    levels[:, 1] = np.maximum(s_verdict, 0)  # no percent capable: strength does not count
+    levels[:, 2] = balance_status
+    status = levels.max(axis=1)
+    limiting = np.where(status > 0, np.argmax(levels == status[:, None], axis=1), -1)
+    return Summary(
+        compression_n=compression,
+        compression_model=l4l5_governs.astype(np.int8),
+        compression_verdict=c_verdict,
+        weakest_joint=np.where(any_pct, weakest, -1),
+        weakest_percent_capable=weakest_pct,
+        strength_verdict=s_verdict,
+        balance=np.asarray(balance_status, dtype=np.int8),
+        status=status,
+        limiting=limiting.astype(np.int8),
+        levels=levels,
+    )
+
+
+def balance_codes(statuses: list[str]) -> np.ndarray:
+    """Balance status names (balance.STATUSES) as the codes :func:`summarize` takes."""
+    return np.array([BALANCE_STATUSES.index(s) for s in statuses], dtype=np.int8)
+
+
+def sagittal_warning_mask(
+    lateral_bending_moment_nm: np.ndarray, twisting_moment_nm: np.ndarray
+) -> np.ndarray:
+    """(n,) True where the L5/S1 moments off the sagittal plane (§6's lateral bending and
+    twisting moments, N·m) exceed the threshold: the ``sagittal_back_model`` warning."""
+    out: np.ndarray = (
+        np.hypot(lateral_bending_moment_nm, twisting_moment_nm) > K.SAGITTAL_OFF_AXIS_MOMENT_NM
+    )
+    return out
+
+
+def task_json(s: Summary, i: int) -> dict[str, Any]:
+    """Task ``i``'s ``summary`` object (the API's names; null where no value applies)."""
+    weakest = int(s.weakest_joint[i])
+    pct = float(s.weakest_percent_capable[i])
+    s_verdict = int(s.strength_verdict[i])
+    c_verdict = int(s.compression_verdict[i])
+    limiting = int(s.limiting[i])
+    compression = float(s.compression_n[i])
+    return {
+        "compression_n": compression if math.isfinite(compression) else None,
+        "compression_model": COMPRESSION_MODELS[int(s.compression_model[i])],
+        "compression_verdict": COMPRESSION_VERDICTS[c_verdict] if c_verdict >= 0 else None,
+        "weakest_joint": ENTRIES[weakest] if weakest >= 0 else None,
+        "weakest_percent_capable": pct if math.isfinite(pct) else None,
+        "strength_verdict": STRENGTH_VERDICTS[s_verdict] if s_verdict >= 0 else None,
+        "balance": BALANCE_STATUSES[int(s.balance[i])],
+        "status": STATUSES[int(s.status[i])],
+        "limiting": CRITERIA[limiting] if limiting >= 0 else None,
+    }
