@@ -238,9 +238,10 @@ def disc_axes(pelvic_rotation_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
+    """v / |v|; a zero vector (whose square underflowed) stays as it is: the callers
+    use the fallback axis there."""
     length = norm(v)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out: np.ndarray = v / length[..., None]
+    out: np.ndarray = v / np.where(length > 0.0, length, 1.0)[..., None]
     return out
 
 

@@ -118,9 +118,7 @@ class _Load(NamedTuple):
 
 def task_pattern(task: dict[str, Any]) -> maxload.Pattern:
     h = task.get("hand_loads") or {}
-    right, left = (
-        None if h.get(side) is None else _Load(**h[side]) for side in ("right", "left")
-    )
+    right, left = (None if h.get(side) is None else _Load(**h[side]) for side in ("right", "left"))
     return maxload.pattern(right, left)
 
 
