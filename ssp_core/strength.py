@@ -26,7 +26,7 @@ from scipy.special import ndtr
 from .data import constants as K
 from .data import table
 from .linkage import JOINTS
-from .vec import cross, dot, norm
+from .vec import cross, dot, norm, vec3
 
 SIDES = ("right", "left")
 
@@ -119,8 +119,9 @@ DEFAULT_LIMITS_PCT = {
 
 # -- options (the request's options.strength) ----------------------------------------------
 _STRICT = ConfigDict(strict=True, extra="forbid", frozen=True, allow_inf_nan=False)
-AgeGroup = Literal["18-25", "55-65", "over_65"]
-# The schema's key names come from TABLE_KEYS (one list; a test checks AgeGroup too).
+# The schema's names come from the tuples above (one list each; mypy cannot read a
+# Literal built from a tuple, hence the ignores).
+AgeGroup = Literal[AGE_GROUPS]  # type: ignore[valid-type]
 TableKey = Literal[TABLE_KEYS]  # type: ignore[valid-type]
 
 
@@ -233,8 +234,7 @@ def disc_axes(pelvic_rotation_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     each (n, 3), from the pelvic rotation rho (degrees): tilt beta = 40 deg + rho."""
     beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
     sb, cb = np.sin(beta), np.cos(beta)
-    zero = np.zeros_like(sb)
-    return np.stack([zero, sb, cb], axis=-1), np.stack([zero, cb, -sb], axis=-1)
+    return vec3(0.0, sb, cb), vec3(0.0, cb, -sb)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -245,28 +245,48 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return out
 
 
+_HINGE_COS = tuple(math.cos(math.radians(x)) for x in K.ELBOW_HINGE_INCLUDED_RANGE_DEG)
+
+
 def elbow_axes(upper_arm: np.ndarray, forearm: np.ndarray) -> np.ndarray:
     """The elbow's hinge axis (docs/model.md §15.1) for unit vectors (..., 3) of the upper
     arm (shoulder -> elbow) and forearm (elbow -> grip): unit(u_upper x u_fore), turned to
     point the way of the fallback axis; the fallback itself where the included angle is
     outside 10..170 deg. The fallback is unit(u_upper x Z), or X for a vertical upper arm."""
-    z = np.zeros_like(upper_arm)
-    z[..., 2] = 1.0
-    side = cross(upper_arm, z)
+    side = vec3(upper_arm[..., 1], -upper_arm[..., 0], 0.0)  # u_upper x Z
     vertical = norm(side) < K.ELBOW_VERTICAL_UPPER_ARM_SIN
     side[vertical] = (1.0, 0.0, 0.0)
     fallback = _unit(side)
     # included angle between elbow -> shoulder (-u_upper) and elbow -> grip (u_fore)
     cos_included = -dot(upper_arm, forearm)
-    lo, hi = np.radians(K.ELBOW_HINGE_INCLUDED_RANGE_DEG)
-    hinge = (cos_included < math.cos(lo)) & (cos_included > math.cos(hi))
+    hinge = (cos_included < _HINGE_COS[0]) & (cos_included > _HINGE_COS[1])
     n = _unit(cross(upper_arm, forearm))
-    n = np.where((dot(n, fallback) < 0.0)[..., None], -n, n)
+    n *= np.where(dot(n, fallback) < 0.0, -1.0, 1.0)[..., None]
     out: np.ndarray = np.where(hinge[..., None], n, fallback)
     return out
 
 
 _J = {name: j for j, name in enumerate(JOINTS)}
+# The lower limbs (the first six entries): the joints whose M_x is the demand, its sign
+# (hip and ankle -M_x; the knee +M_x: the thigh lies behind the knee when the hip is
+# behind it, so a weight on the hip flexes the knee), and the joint angles as
+# leg_deg @ _LEG_ANGLE + flexion * _FLEXION_ANGLE + _ANGLE_OFFSET: hip alpha_u - f (the
+# thigh-to-trunk angle), knee alpha_u - alpha_l, ankle 90 - alpha_l (dorsiflexion +).
+_LEG_JOINTS = np.array([_J[e] for e in ENTRIES[:6]])
+_LEG_SIGN = np.array([-1.0, 1.0, -1.0] * 2)
+_LEG_ANGLE = np.zeros((4, 6))
+for _s in range(2):
+    _u, _l = 2 * _s, 2 * _s + 1  # the side's upper and lower leg columns of leg_deg
+    _LEG_ANGLE[_u, 3 * _s] = 1.0
+    _LEG_ANGLE[_u, 3 * _s + 1], _LEG_ANGLE[_l, 3 * _s + 1] = 1.0, -1.0
+    _LEG_ANGLE[_l, 3 * _s + 2] = -1.0
+_FLEXION_ANGLE = np.array([-1.0, 0.0, 0.0] * 2)
+_ANGLE_OFFSET = np.array([0.0, 0.0, 90.0] * 2)
+_ELBOWS = np.array([_J["right_elbow"], _J["left_elbow"]])
+_SHOULDERS = np.array([_J["right_shoulder"], _J["left_shoulder"]])
+# abduction is about -a on the right and +a on the left (each the other's mirror)
+_ABDUCTION_SIGN = np.array([1.0, -1.0])
+_L5S1 = _J["l5s1"]
 
 
 def demands(
@@ -288,32 +308,27 @@ def demands(
     ``trunk_axis`` t and ``shoulder_line`` l (n, 3) of §3; the L5/S1 disc axes n and s
     (n, 3) of §6 (:func:`disc_axes`).
     """
-    n_tasks = moment_nm.shape[0]
+    M = moment_nm
+    n_tasks = M.shape[0]
     demand = np.empty((n_tasks, len(ENTRIES)))
     angle = np.full((n_tasks, len(ENTRIES)), np.nan)
-    M = moment_nm
+    angle[:, :6] = leg_deg @ _LEG_ANGLE + flexion_deg[:, None] * _FLEXION_ANGLE + _ANGLE_OFFSET
+    demand[:, :6] = M[:, _LEG_JOINTS, 0] * _LEG_SIGN
+    # elbows (right, left): flexion about the hinge axis
+    axis = elbow_axes(arm_dir[:, 0::2], arm_dir[:, 1::2])  # (n, sides, 3)
+    demand[:, 6:8] = -dot(M[:, _ELBOWS], axis)
+    # shoulders on the trunk's axes: flexion about l, abduction about -a (right) / +a (left)
+    M_sh = M[:, _SHOULDERS]  # (n, sides, 3)
     a_forward = cross(trunk_axis, shoulder_line)  # a = t x l
-    for s, side in enumerate(SIDES):
-        upper_leg, lower_leg = leg_deg[:, 2 * s], leg_deg[:, 2 * s + 1]
-        hip, knee, ankle = (ENTRY[f"{side}_{j}"] for j in ("hip", "knee", "ankle"))
-        angle[:, hip] = upper_leg - flexion_deg  # thigh-to-trunk angle, 0 standing
-        angle[:, knee] = upper_leg - lower_leg  # knee flexion kappa
-        angle[:, ankle] = 90.0 - lower_leg  # dorsiflexion positive
-        demand[:, hip] = -M[:, _J[f"{side}_hip"], 0]  # extension
-        # the thigh lies behind the knee when the hip is behind it: +M_x extends the knee
-        demand[:, knee] = M[:, _J[f"{side}_knee"], 0]
-        demand[:, ankle] = -M[:, _J[f"{side}_ankle"], 0]  # plantarflexion
-        axis = elbow_axes(arm_dir[:, 2 * s], arm_dir[:, 2 * s + 1])
-        demand[:, ENTRY[f"{side}_elbow"]] = -dot(M[:, _J[f"{side}_elbow"]], axis)  # flexion
-        M_sh = M[:, _J[f"{side}_shoulder"]]
-        demand[:, ENTRY[f"{side}_shoulder_sagittal"]] = -dot(M_sh, shoulder_line)  # flexion
-        # abduction: about -a on the right, +a on the left (the mirror of each other)
-        abduction = dot(M_sh, a_forward)
-        demand[:, ENTRY[f"{side}_shoulder_frontal"]] = abduction if side == "right" else -abduction
-    M5 = M[:, _J["l5s1"]]
-    demand[:, ENTRY["torso_sagittal"]] = -M5[:, 0]  # §6's extension moment E
-    demand[:, ENTRY["torso_lateral"]] = -dot(M5, disc_shear_axis)
-    demand[:, ENTRY["torso_twist"]] = -dot(M5, disc_compression_axis)
+    shoulder = np.empty((n_tasks, 2, 2))  # (sides, sagittal / frontal): entries 8..11
+    shoulder[:, :, 0] = -dot(M_sh, shoulder_line[:, None])
+    shoulder[:, :, 1] = dot(M_sh, a_forward[:, None]) * _ABDUCTION_SIGN
+    demand[:, 8:12] = shoulder.reshape(n_tasks, 4)
+    # torso on §6's disc axes: extension E = -M_x, lateral bending about s, twisting about n
+    M5 = M[:, _L5S1]
+    demand[:, 12] = -M5[:, 0]
+    demand[:, 13] = -dot(M5, disc_shear_axis)
+    demand[:, 14] = -dot(M5, disc_compression_axis)
     demand[np.abs(demand) < K.STRENGTH_ZERO_DEMAND_NM] = 0.0
     return Demands(demand_nm=demand, angle_deg=angle, negative=demand < 0.0)
 
@@ -430,30 +445,47 @@ def assess(
 
 
 # -- the API's shapes -----------------------------------------------------------------------
-def _num(x: float) -> float | None:
-    return x if math.isfinite(x) else None
+_VERDICT_NAMES = (*VERDICTS, None)  # index -1 (no percent capable) reads None
+_SOURCE_NAMES = (*SOURCES, None)
+
+
+def _nulls(a: np.ndarray) -> list[list[float | None]]:
+    """Rows of floats with NaN as None (the API's null)."""
+    rows: list[list[float | None]] = a.tolist()
+    if np.isnan(a).any():
+        rows = [[None if v != v else v for v in row] for row in rows]  # v != v: NaN
+    return rows
+
+
+def batch_json(s: Strength) -> list[dict[str, dict[str, Any]]]:
+    """Every task's ``strength`` object (see :func:`task_json`), converted in one pass."""
+    names = [[DIRECTIONS[k] for k in row] for row in s.direction.tolist()]
+    angle, mean, sd, pct = (_nulls(a) for a in (s.angle_deg, s.mean_nm, s.sd_nm, s.percent_capable))
+    demand = s.demand_nm.tolist()
+    verdict = [[_VERDICT_NAMES[k] for k in row] for row in s.verdict.tolist()]
+    source = [[_SOURCE_NAMES[k] for k in row] for row in s.source.tolist()]
+    return [
+        {
+            e: {
+                "direction": r[0],
+                "angle_deg": r[1],
+                "demand_nm": r[2],
+                "mean_nm": r[3],
+                "sd_nm": r[4],
+                "percent_capable": r[5],
+                "verdict": r[6],
+                "source": r[7],
+            }
+            for e, r in zip(ENTRIES, zip(*row, strict=True), strict=True)
+        }
+        for row in zip(names, angle, demand, mean, sd, pct, verdict, source, strict=True)
+    ]
 
 
 def task_json(s: Strength, i: int) -> dict[str, dict[str, Any]]:
     """Task ``i``'s ``strength`` object: {entry: {direction, angle_deg, demand_nm, mean_nm,
     sd_nm, percent_capable, verdict, source}}, null where no value applies."""
-    direction = s.direction[i].tolist()
-    angle, demand = s.angle_deg[i].tolist(), s.demand_nm[i].tolist()
-    mean, sd, pct = s.mean_nm[i].tolist(), s.sd_nm[i].tolist(), s.percent_capable[i].tolist()
-    verdict, source = s.verdict[i].tolist(), s.source[i].tolist()
-    return {
-        e: {
-            "direction": DIRECTIONS[direction[k]],
-            "angle_deg": _num(angle[k]),
-            "demand_nm": demand[k],
-            "mean_nm": _num(mean[k]),
-            "sd_nm": _num(sd[k]),
-            "percent_capable": _num(pct[k]),
-            "verdict": VERDICTS[verdict[k]] if verdict[k] >= 0 else None,
-            "source": SOURCES[source[k]] if source[k] >= 0 else None,
-        }
-        for k, e in enumerate(ENTRIES)
-    }
+    return batch_json(Strength(*(a[i : i + 1] for a in s)))[0]
 
 
 #: the posture field each lower-limb entry's angle comes from (the warning's JSON pointer)

@@ -279,7 +279,8 @@ def test_zero_demand_takes_the_first_direction() -> None:
     assert DIRECTIONS[d.direction[1, ENTRY["torso_sagittal"]]] == "flexion"
 
 
-magnitudes = st.floats(0.0, 2000.0, allow_nan=False)
+# demands of one sign (0 would select the first direction: another curve)
+magnitudes = st.floats(1e-3, 2000.0, allow_nan=False)
 
 
 @settings_
@@ -443,6 +444,23 @@ def test_schema_lists_the_constants() -> None:
     assert schema["properties"]["age_group"]["enum"] == list(strength.AGE_GROUPS)
     assert schema["additionalProperties"] is False
     assert ENTRIES == strength.STRENGTH_ENTRIES and len(ENTRIES) == 15
+    # demands() writes the entries by position: the layout it relies on
+    assert ENTRIES[:6] == tuple(
+        f"{s}_{j}" for s in ("right", "left") for j in ("hip", "knee", "ankle")
+    )
+    assert ENTRIES[6:12] == (
+        "right_elbow", "left_elbow", "right_shoulder_sagittal", "right_shoulder_frontal",
+        "left_shoulder_sagittal", "left_shoulder_frontal",
+    )  # fmt: skip
+    assert ENTRIES[12:] == ("torso_sagittal", "torso_lateral", "torso_twist")
+
+
+def test_batch_json_equals_task_json() -> None:
+    names = ["WE1", "WE2", "WE3", "WE4", "WE5"]
+    e = pipe.evaluate([WORKED_EXAMPLES[n] for n in names], ALL_TABLES)
+    assert strength.batch_json(e.strength) == [task_json(e.strength, i) for i in range(len(names))]
+    lone = task_json(pipe.evaluate([WORKED_EXAMPLES["WE3"]], ALL_TABLES).strength, 0)
+    assert lone == task_json(e.strength, 2)
 
 
 def test_the_data_file_has_every_curve() -> None:
