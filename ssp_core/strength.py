@@ -76,6 +76,10 @@ TABLE_KEYS = (
     "ankle_plantarflexion", "ankle_dorsiflexion",
 )  # fmt: skip
 _TABLE = {key: k for k, key in enumerate(TABLE_KEYS)}
+#: the tables without a default: the elbows', shoulders' and torso's
+UPPER_BODY_TABLE_KEYS = tuple(
+    k for k in TABLE_KEYS if not k.startswith(("hip_", "knee_", "ankle_"))
+)
 #: (entries, sign): the table key index and direction index for a positive / negative demand
 _KEY = np.array(
     [[_TABLE[f"{_KIND_DIRECTIONS[_kind(e)][0]}_{d}"] for d in ENTRY_DIRECTIONS[e]] for e in ENTRIES]

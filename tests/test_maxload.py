@@ -213,3 +213,14 @@ def test_worked_example_through_the_library(name: str) -> None:
     assert abs(got["max_total_n"] - want) <= TOLERANCE_N
     assert got["binding"] == binding
     assert got["evaluations"] >= 65
+
+
+def test_upper_body_unchecked_warning() -> None:
+    from ssp_core.strength import StrengthOptions
+
+    assert maxload.upper_body_unchecked(StrengthOptions())
+    legs_only = {"tables": {"hip_extension": {"mean_nm": 100.0, "sd_nm": 20.0}}}
+    assert maxload.upper_body_unchecked(StrengthOptions.model_validate(legs_only))
+    elbow = {"tables": {"elbow_flexion": {"mean_nm": 60.0, "sd_nm": 15.0}}}
+    assert not maxload.upper_body_unchecked(StrengthOptions.model_validate(elbow))
+    assert maxload.UPPER_BODY_UNCHECKED["code"] == "upper_body_strength_unchecked"

@@ -77,7 +77,7 @@ EXPECTED_STRENGTH = {
     },
 }
 
-UPPER_BODY_KEYS = tuple(k for k in TABLE_KEYS if not k.startswith(("hip_", "knee_", "ankle_")))
+UPPER_BODY_KEYS = strength.UPPER_BODY_TABLE_KEYS
 #: a request giving every upper-body table, so that every entry has a percent capable
 ALL_TABLES = StrengthOptions.model_validate(
     {
