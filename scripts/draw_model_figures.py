@@ -457,7 +457,7 @@ def fig_trunk_flexion() -> str:
     )
     svg.text((20, 414), "the pelvis (hip centre → L5/S1) tilts forward by ρ", "small")
     label(svg, panel.px(m.p["l5s1"]), "L5/S1", -30, -8)
-    label(svg, sc, "shoulder centre", -30, -14)
+    label(svg, sc, "shoulder centre", 24, 14)
     label(svg, hc, "hip centre", -40, 16)
     svg.text((20, 590), "f > 90: leaning back; f = 0: trunk horizontal, forward.", "small")
     scale_bar(svg, panel, (430.0, 575.0), 0.25)
