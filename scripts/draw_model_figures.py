@@ -102,6 +102,13 @@ WE3 = task(
 )
 
 
+def analysis(t: dict[str, Any]) -> dict[str, Any]:
+    """The full analysis of a task, in the JSON shape of the HTTP API (the one place the
+    figures read the pipeline's results: the disc forces and the balance polygons)."""
+    result: dict[str, Any] = analyze(Task.from_dict(t))
+    return result
+
+
 class Model:
     """The link model of one task: named points (m, global frame), trunk axes, sizes."""
 
@@ -626,7 +633,7 @@ def fig_leg_angles() -> str:
 
 def fig_disc() -> str:
     m = Model(WE2)
-    r = analyze(Task.from_dict(WE2))
+    r = analysis(WE2)
     l5 = r["low_back"]["l5s1"]
     beta = math.radians(l5["disc_tilt_deg"])
     n = np.array([0.0, math.sin(beta), math.cos(beta)])
@@ -816,7 +823,7 @@ def fig_schultz() -> str:
 
 def fig_balance_we3() -> str:
     m = Model(WE3)
-    r = analyze(Task.from_dict(WE3))
+    r = analysis(WE3)
     bal = r["balance"]
     svg = Svg(
         640,
