@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "img"
 sys.path.insert(0, str(ROOT))
 
-from ssp_core import Task, analyze  # noqa: E402
+from ssp_core import analyze, encode  # noqa: E402
 from ssp_core.anthropometry import DIMS, Bodies, from_percentile  # noqa: E402
 from ssp_core.data import constants as K  # noqa: E402
 from ssp_core.data import table  # noqa: E402
@@ -105,8 +105,7 @@ WE3 = task(
 def analysis(t: dict[str, Any]) -> dict[str, Any]:
     """The full analysis of a task, in the JSON shape of the HTTP API (the one place the
     figures read the pipeline's results: the disc forces and the balance polygons)."""
-    result: dict[str, Any] = analyze(Task.from_dict(t))
-    return result
+    return encode.analysis(analyze(t))
 
 
 class Model:

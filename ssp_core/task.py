@@ -65,7 +65,7 @@ class Subject(RequestModel):
     percentile: float | None = quantity(
         K.PERCENTILE_RANGE,
         "",
-        "Population percentile of stature and body mass (3DSSPP population, MODEL.md §2); "
+        "Population percentile of stature and body mass (3DSSPP population, docs/model.md §2); "
         "give this or both stature_m and mass_kg.",
         default=None,
     )
@@ -95,7 +95,7 @@ class Subject(RequestModel):
 
 
 class Segment(RequestModel):
-    """Direction of an arm segment: elevation and azimuth (MODEL.md §3)."""
+    """Direction of an arm segment: elevation and azimuth (docs/model.md §3)."""
 
     vertical_deg: float = quantity(
         K.ARM_VERTICAL_RANGE_DEG,
@@ -111,7 +111,7 @@ class Segment(RequestModel):
 
 
 class Trunk(RequestModel):
-    """The hip-centre to shoulder-centre axis and the shoulder line (MODEL.md §3)."""
+    """The hip-centre to shoulder-centre axis and the shoulder line (docs/model.md §3)."""
 
     flexion_deg: float = quantity(
         K.TRUNK_FLEXION_RANGE_DEG,
@@ -218,7 +218,7 @@ class CustomLimits(RequestModel):
 
 
 class TrunkSize(RequestModel):
-    """Trunk depth and width at L4/L5 for the Schultz–Andersson model (MODEL.md §7)."""
+    """Trunk depth and width at L4/L5 for the Schultz–Andersson model (docs/model.md §7)."""
 
     depth_m: float = quantity(K.TRUNK_DEPTH_RANGE_M, "m", "Trunk depth D_t at L4/L5.")
     width_m: float = quantity(K.TRUNK_WIDTH_RANGE_M, "m", "Trunk width W_t at L4/L5.")
@@ -305,10 +305,10 @@ _DEFAULTS = Options()
 
 
 class L4L5Load(RequestModel):
-    """The L4/L5 load in the local frame of MODEL.md §7: (lateral right, anterior, axial up)."""
+    """The L4/L5 load in the local frame of docs/model.md §7: (lateral right, anterior, axial up)."""
 
     force_n: L4L5Force = Field(
-        description="Resultant force at L4/L5 of everything above it (MODEL.md §1), local frame "
+        description="Resultant force at L4/L5 of everything above it (docs/model.md §1), local frame "
         "[lateral, anterior, axial]; an upright trunk carrying 450 N is [0, 0, -450]. "
         f"Each component from {-K.L4L5_FORCE_LIMIT_N:g} to {K.L4L5_FORCE_LIMIT_N:g} N [N].",
         json_schema_extra={"x-unit": "N"},
