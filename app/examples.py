@@ -169,8 +169,9 @@ ANALYSIS_EXAMPLES: dict[str, dict[str, Any]] = {
         WE1,
     ),
     "we2": _example(
-        "WE2: stooping 60° with 10 kg in each hand",
-        "docs/model.md §11 WE2: female P50, flexion 30°, 98.1 N down in each hand. "
+        "WE2: trunk flexion 30° with 98.1 N (10 kg) in each hand",
+        "docs/model.md §11 WE2: female P50, trunk flexion_deg 30 (60° forward of upright), "
+        "98.1 N down in each hand. "
         "L5/S1 compression ≈ 3392 N; the COP lies beyond the toes (unacceptable balance).",
         WE2,
     ),
@@ -204,6 +205,25 @@ ANALYSIS_EXAMPLES: dict[str, dict[str, Any]] = {
         422,
     ),
 }
+
+WITH_STRENGTH_TABLES = copy.deepcopy(WE3)
+WITH_STRENGTH_TABLES["options"] = {
+    "strength": {
+        "age_group": "55-65",
+        "tables": {
+            "elbow_flexion": {"mean_nm": 60, "sd_nm": 15},
+            "shoulder_flexion": {"mean_nm": 55, "sd_nm": 14},
+            "torso_extension": {"mean_nm": 250, "sd_nm": 60},
+        },
+    }
+}
+ANALYSIS_EXAMPLES["strength_tables"] = _example(
+    "WE3 with your own upper-body strength tables (55-65 years)",
+    "options.strength: the 55-65 age group of the default lower-limb population, and "
+    "constant tables for the elbows, shoulders' flexion and the torso's extension (their "
+    "entries report source 'request'; the others without a table report null).",
+    WITH_STRENGTH_TABLES,
+)
 
 BAD_ITEM = copy.deepcopy(WE1)
 BAD_ITEM["posture"]["trunk"]["flexion_deg"] = 200
@@ -242,5 +262,25 @@ L4L5_EXAMPLES: dict[str, dict[str, Any]] = {
             "moment_nm": [-20, 15, 25],
             "trunk": {"depth_m": 0.19, "width_m": 0.29},
         },
+    ),
+}
+
+MAX_LOAD_EXAMPLES: dict[str, dict[str, Any]] = {
+    "we2": _example(
+        "WE2's posture: how heavy may the load be?",
+        "docs/model.md §17: the load split and directed as WE2's (half each hand, straight "
+        "down); every criterion. Balance binds at about 14.2 N.",
+        {"task": WE2},
+    ),
+    "we1_compression": _example(
+        "Standing erect, compression only",
+        "WE1's posture with no hand loads (both hands, straight down, half each), keeping "
+        "only the compression criterion: about 2957 N.",
+        {"task": WE1, "criteria": ["compression"]},
+    ),
+    "we3": _example(
+        "WE3's posture, one hand",
+        "The load in the right hand as WE3 has it; strength binds (the knees).",
+        {"task": WE3},
     ),
 }

@@ -16,8 +16,10 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, RootModel, create_model
 
+from ssp_core import strength as strength_mod
+from ssp_core import summary as summary_mod
 from ssp_core.balance import STATUSES as BALANCE_STATUSES
-from ssp_core.encode import WARNING_ITEMS
+from ssp_core.encode import WARNING_CODES
 from ssp_core.limits import VERDICTS
 from ssp_core.linkage import JOINTS
 from ssp_core.lowback.schultz import MUSCLE_NAMES
@@ -261,11 +263,84 @@ class Equilibrium(ResponseModel):
 
 
 class PostureWarning(ResponseModel):
-    """A posture the model can analyse but that deserves a second look (docs/model.md §3)."""
+    """Something the model can analyse but that deserves a second look: a posture
+    (docs/model.md §3), a strength curve past its end (§15), off-sagittal moments at
+    L5/S1 (§16), unchecked upper-body strength in a maximum load (§17)."""
 
-    code: _literal(tuple(dict.fromkeys(w["code"] for w in WARNING_ITEMS)))  # type: ignore[valid-type]
+    code: _literal(WARNING_CODES) = Field(  # type: ignore[valid-type]
+        description="What the warning is about; a stable name to test for."
+    )
     message: str
     field: str = Field(description="JSON pointer into the task to the field concerned.")
+
+
+class StrengthEntry(ResponseModel):
+    """One joint's strength demand and the share of the population that can meet it
+    (docs/model.md §15); the numbers are null where no population table applies."""
+
+    direction: _literal(strength_mod.DIRECTIONS) = Field(  # type: ignore[valid-type]
+        description="The direction the demand's sign selects (the muscles' action)."
+    )
+    angle_deg: float | None = measured(
+        "deg", "The joint angle the strength curve is read at (legs; null elsewhere)."
+    )
+    demand_nm: float = measured(
+        "N·m", "The moment the muscles must supply on this axis, signed (§15.1)."
+    )
+    mean_nm: float | None = measured("N·m", "Mean strength of the population.")
+    sd_nm: float | None = measured("N·m", "Standard deviation of that strength.")
+    percent_capable: float | None = Field(
+        description="Percent of the population strong enough, 100 Φ((mean − |demand|) / sd)."
+    )
+    verdict: _literal(strength_mod.VERDICTS) | None = Field(  # type: ignore[valid-type]
+        description="Against the design and upper limits (NIOSH 1981 by default)."
+    )
+    source: _literal(strength_mod.SOURCES) | None = Field(  # type: ignore[valid-type]
+        description="Whose table: anderson_2007 (the default lower-limb population), "
+        "request (options.strength.tables), or null (none)."
+    )
+
+
+if TYPE_CHECKING:
+    StrengthEntries = ResponseModel
+else:
+    StrengthEntries = create_model(
+        "StrengthEntries",
+        __base__=ResponseModel,
+        __doc__="Joint strength, entry by entry (docs/model.md §15).",
+        **{name: (StrengthEntry, ...) for name in strength_mod.ENTRIES},
+    )
+
+
+class Summary(ResponseModel):
+    """One answer (docs/model.md §16): the governing compression, the weakest joint and
+    the balance, and the status they give together."""
+
+    compression_n: float | None = measured(
+        "N", "The larger of L5/S1 and L4/L5 (minimum intensity) compression."
+    )
+    compression_model: _literal(summary_mod.COMPRESSION_MODELS) = Field(  # type: ignore[valid-type]
+        description="Which model gives it."
+    )
+    compression_verdict: Verdict | None = Field(description=VERDICT_TEXT)
+    weakest_joint: _literal(strength_mod.ENTRIES) | None = Field(  # type: ignore[valid-type]
+        description="The strength entry with the lowest percent capable (null: none has one)."
+    )
+    weakest_percent_capable: float | None = Field(description="Its percent capable.")
+    strength_verdict: _literal(strength_mod.VERDICTS) | None = Field(  # type: ignore[valid-type]
+        description="Its verdict."
+    )
+    balance: _literal(BALANCE_STATUSES) = Field(description="The balance status.")  # type: ignore[valid-type]
+    status: _literal(summary_mod.STATUSES) = Field(  # type: ignore[valid-type]
+        description="acceptable: compression below the action limit, every joint at or above "
+        "the design limit, balance acceptable; unacceptable: compression above the maximum "
+        "limit (or beyond the L4/L5 muscles' capacity), a joint below the upper limit or "
+        "balance unacceptable; caution otherwise."
+    )
+    limiting: _literal(summary_mod.CRITERIA) | None = Field(  # type: ignore[valid-type]
+        description="The first of compression, strength, balance at the status's level "
+        "(null when acceptable)."
+    )
 
 
 class Analysis(ResponseModel):
@@ -278,6 +353,8 @@ class Analysis(ResponseModel):
     ground: Ground
     balance: Balance
     equilibrium: Equilibrium
+    strength: StrengthEntries
+    summary: Summary
     warnings: list[PostureWarning]
 
 
@@ -452,3 +529,22 @@ class ReferenceTables(ResponseModel):
 
 class Status(ResponseModel):
     status: Literal["ok", "ready"] = Field(description="ok (alive) or ready.")
+
+
+class MaxLoadHands(ResponseModel):
+    right: float = measured("N", "The right hand's share of the load.")
+    left: float = measured("N", "The left hand's share of the load.")
+
+
+class MaxLoadResponse(ResponseModel):
+    """The maximum acceptable hand load (docs/model.md §17)."""
+
+    max_total_n: float = measured("N", "The largest total hand load that keeps the criteria.")
+    hands: MaxLoadHands
+    binding: _literal((*summary_mod.CRITERIA, "load_cap", "lift_off")) = Field(  # type: ignore[valid-type]
+        description="What stops it: the criterion that fails just above (compression, "
+        "strength, balance), or the cap (load_cap: 4448 N on the most loaded hand; "
+        "lift_off: the loads would lift the subject off the ground)."
+    )
+    evaluations: int = Field(description="Analyses the search took (1 + 64 + bisection).")
+    analysis: Analysis = Field(description="The full analysis at the maximum load.")

@@ -10,6 +10,7 @@ The public surface:
   quantity an array over the batch, each task's error (if any) in ``errors``.
 - :mod:`ssp_core.encode` — a typed result to the JSON shape of the HTTP API.
 - :class:`ParallelAnalyzer` — ``analyze_batch`` over several processes, for large batches.
+- :func:`max_load` — the maximum acceptable hand load of a posture (docs/model.md §17).
 - :func:`l4l5_distribution` — the Schultz L4/L5 muscle model alone.
 - :func:`reference_tables` — the population, segment and muscle tables in use.
 
@@ -17,7 +18,15 @@ The model itself is explained in docs/model.md, section by section as the module
 """
 
 from . import encode
-from .analysis import analyze, analyze_batch, l4l5_distribution, reference_tables, warm_up
+from .analysis import (
+    MaxLoadResult,
+    analyze,
+    analyze_batch,
+    l4l5_distribution,
+    max_load,
+    reference_tables,
+    warm_up,
+)
 from .errors import FieldError, InvalidInput, SspError
 from .parallel import ParallelAnalyzer
 from .results import Analyses
@@ -44,6 +53,7 @@ __all__ = [
     "HandLoads",
     "InvalidInput",
     "L4L5Load",
+    "MaxLoadResult",
     "Options",
     "ParallelAnalyzer",
     "Posture",
@@ -58,6 +68,7 @@ __all__ = [
     "analyze_batch",
     "encode",
     "l4l5_distribution",
+    "max_load",
     "reference_tables",
     "warm_up",
 ]

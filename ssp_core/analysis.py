@@ -18,7 +18,9 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import balance as balance_mod
-from . import gcpause, linkage, statics
+from . import gcpause, linkage, maxload, statics
+from . import strength as strength_mod
+from . import summary as summary_mod
 from .anthropometry import Bodies, from_percentile, population_table
 from .balance import STATUSES as BALANCE_STATUSES
 from .data import constants as K
@@ -238,11 +240,23 @@ def balance_stage(
     )
 
 
-def _analyze_chunk(tasks: Sequence[Task]) -> Analyses:
+def _strength_options(
+    tasks: Sequence[Task],
+) -> Sequence[strength_mod.StrengthOptions] | strength_mod.StrengthOptions:
+    given = [t.settings.strength for t in tasks]
+    if all(o is None for o in given):
+        return strength_mod.DEFAULT_OPTIONS
+    return [strength_mod.DEFAULT_OPTIONS if o is None else o for o in given]
+
+
+def _analyze_chunk(tasks: Sequence[Task], hand_force_n: np.ndarray | None = None) -> Analyses:
+    """The stages over one chunk. ``hand_force_n`` (n, 2, 3), if given, replaces the
+    tasks' own hand loads (the maximum-load search varies only the load)."""
     inp = _stack(tasks)
     bodies, post = inp.bodies, inp.posture
+    hands = inp.hand_force_n if hand_force_n is None else hand_force_n
     link = linkage.build(bodies, post)  # §4
-    st = statics.solve(bodies, link, inp.hand_force_n, inp.forced_share_right)  # §5
+    st = statics.solve(bodies, link, hands, inp.forced_share_right)  # §5
     leg = post.leg_deg
     F5, M5 = st.joint("l5s1")
     l5 = chaffin.solve(  # §6
@@ -260,6 +274,30 @@ def _analyze_chunk(tasks: Sequence[Task]) -> Analyses:
     )
     feet_down = [SIDES if t.settings.support == "both" else (t.settings.support,) for t in tasks]
     bal = balance_stage(bodies, link, st, feet_down)  # §9
+    sexes = tuple(t.subject.sex for t in tasks)
+    demands = strength_mod.demands(
+        st.moment_nm,
+        post.leg_deg,
+        post.flexion_deg,
+        post.arm_dir,
+        link.trunk_axis,
+        link.shoulder_line,
+        *strength_mod.disc_axes(link.pelvic_rotation_deg),
+    )
+    strength = strength_mod.assess(  # §15
+        demands, sexes, bodies.mass_kg, bodies.stature_m, _strength_options(tasks)
+    )
+    summary = summary_mod.summarize(  # §16
+        l5.compression_n,
+        mi.compression_n,
+        inp.action_n,
+        inp.maximum_n,
+        mi.exceeds_capacity,
+        strength.percent_capable,
+        strength.design_pct,
+        strength.upper_pct,
+        bal.status,
+    )
     errors = tuple(
         _lift_off_error(b, rz) if up else None
         for up, b, rz in zip(
@@ -269,7 +307,7 @@ def _analyze_chunk(tasks: Sequence[Task]) -> Analyses:
     return Analyses(
         ok=~lifted,
         errors=errors,
-        sex=tuple(t.subject.sex for t in tasks),
+        sex=sexes,
         percentile=np.array(
             [math.nan if t.subject.percentile is None else t.subject.percentile for t in tasks]
         ),
@@ -304,6 +342,11 @@ def _analyze_chunk(tasks: Sequence[Task]) -> Analyses:
             np.fmax(mi.max_moment_residual_nm, mc.max_moment_residual_nm),
         ),
         warnings=warning_flags(post.trunk_deg, post.arm_dir, leg),
+        strength=strength,
+        summary=summary,
+        sagittal_warning=summary_mod.sagittal_warning_mask(
+            l5.lateral_bending_moment_nm, l5.twisting_moment_nm
+        ),
     )
 
 
@@ -351,6 +394,56 @@ def analyze(task: Task | Mapping[str, Any]) -> Analyses:
     if error is not None:
         raise error
     return result
+
+
+class MaxLoadResult(NamedTuple):
+    """The maximum acceptable hand load (docs/model.md §17) of one task's posture."""
+
+    total_n: float  # the largest passing total hand load, N
+    hands_n: dict[str, float]  # each hand's share of it, N
+    binding: str  # one of summary.CRITERIA or maxload.CAP_REASONS
+    evaluations: int  # analyses it took (1 + 64 + the bisection's)
+    analysis: Analyses  # the full analysis at the answer (a batch of one)
+    upper_body_unchecked: bool  # no upper-body strength table: only the legs were held
+
+
+def max_load(
+    task: Task | Mapping[str, Any], criteria: Sequence[str] | None = None
+) -> MaxLoadResult:
+    """The largest total hand load that keeps ``criteria`` (default: compression,
+    strength and balance), split and directed as the task's hand loads are (docs/model.md
+    §17). The 64-step grid goes through the pipeline as one batch."""
+    t = Task.from_dict(task)
+    keep = tuple(summary_mod.CRITERIA if criteria is None else criteria)
+    unknown = [c for c in keep if c not in summary_mod.CRITERIA]
+    if unknown:
+        raise InvalidInput(
+            "/criteria", f"{unknown[0]!r} is not a criterion", " | ".join(summary_mod.CRITERIA)
+        )
+    loads = t.loads
+    p = maxload.pattern(loads.right, loads.left)
+    bw = float(_stack([t]).bodies.body_weight_n[0])
+    cap, reason = maxload.cap_total(p, bw)
+
+    def at(totals_n: np.ndarray) -> Analyses:
+        return _analyze_chunk([t] * len(totals_n), maxload.hand_forces(p, totals_n))
+
+    def evaluate(totals_n: np.ndarray) -> np.ndarray:
+        a = at(totals_n)
+        # a load that lifts the subject off the ground keeps no criterion
+        passed: np.ndarray = maxload.passes(a.summary, keep) & a.ok[:, None]
+        return passed
+
+    found = maxload.search(evaluate, cap, reason)
+    return MaxLoadResult(
+        total_n=found.total_n,
+        hands_n=maxload.hand_magnitudes(p, found.total_n),
+        binding=found.binding,
+        evaluations=found.evaluations,
+        analysis=at(np.array([found.total_n])),
+        upper_body_unchecked="strength" in keep
+        and maxload.upper_body_unchecked(t.settings.strength or strength_mod.DEFAULT_OPTIONS),
+    )
 
 
 def l4l5_distribution(

@@ -10,11 +10,15 @@ program) are reported as null. Each batch is turned into plain Python lists once
 from __future__ import annotations
 
 import math
+import typing
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
+from . import maxload as maxload_mod
+from . import strength as strength_mod
+from . import summary as summary_mod
 from .balance import STATUSES as BALANCE_STATUSES
 from .errors import InvalidInput
 from .limits import VERDICTS
@@ -30,6 +34,13 @@ WARNING_ITEMS: tuple[dict[str, str], ...] = tuple(
     for code, ptr, thr in WARNINGS
 )
 L5S1_FIELDS = L5S1._fields
+# every warning code an analysis can carry (the schema's enum)
+WARNING_CODES: tuple[str, ...] = (
+    *dict.fromkeys(code for code, _, _ in WARNINGS),
+    "strength_out_of_range",
+    str(summary_mod.SAGITTAL_WARNING["code"]),
+    str(maxload_mod.UPPER_BODY_UNCHECKED["code"]),
+)
 
 
 def _num(x: float) -> float | None:
@@ -105,6 +116,9 @@ def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
     friction = b.friction_required.tolist()
     res_F, res_M = a.max_force_residual_n.tolist(), a.max_moment_residual_nm.tolist()
     flags = a.warnings.tolist()
+    strengths = strength_mod.batch_json(a.strength)
+    sagittal = a.sagittal_warning.tolist()
+    out_of_range = typing.cast(list[bool], a.strength.out_of_range.any(axis=1).tolist())
 
     out: list[dict[str, Any] | InvalidInput] = []
     for i, error in enumerate(a.errors):
@@ -164,10 +178,37 @@ def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
                     "max_force_residual_n": res_F[i],
                     "max_moment_residual_nm": res_M[i],
                 },
-                "warnings": [dict(WARNING_ITEMS[k]) for k, up in enumerate(flags[i]) if up],
+                "strength": strengths[i],
+                "summary": summary_mod.task_json(a.summary, i),
+                "warnings": _warnings(a, i, flags[i], out_of_range[i], sagittal[i]),
             }
         )
     return out
+
+
+def _warnings(
+    a: Analyses, i: int, flags: list[bool], out_of_range: bool, sagittal: bool
+) -> list[dict[str, str]]:
+    out = [dict(WARNING_ITEMS[k]) for k, up in enumerate(flags) if up]
+    if out_of_range:
+        out += strength_mod.out_of_range_warnings(a.strength, i)
+    if sagittal:
+        out.append(dict(summary_mod.SAGITTAL_WARNING))
+    return out
+
+
+def max_load(r: Any) -> dict[str, Any]:
+    """The answer of ``POST /v1/analyses:max-load`` from ``analysis.max_load``."""
+    at = analysis(r.analysis)
+    if r.upper_body_unchecked:
+        at["warnings"].append(dict(maxload_mod.UPPER_BODY_UNCHECKED))
+    return {
+        "max_total_n": r.total_n,
+        "hands": dict(r.hands_n),
+        "binding": r.binding,
+        "evaluations": r.evaluations,
+        "analysis": at,
+    }
 
 
 def analysis(a: Analyses, i: int = 0) -> dict[str, Any]:

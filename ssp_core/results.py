@@ -14,6 +14,8 @@ import numpy as np
 
 from .errors import InvalidInput
 from .lowback.chaffin import L5S1
+from .strength import Strength
+from .summary import Summary
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,6 +98,9 @@ class Analyses:
     max_force_residual_n: np.ndarray  # (n,) equilibrium audit (docs/model.md §10)
     max_moment_residual_nm: np.ndarray
     warnings: np.ndarray
+    strength: Strength  # docs/model.md §15, (n, entries) per field
+    summary: Summary  # docs/model.md §16
+    sagittal_warning: np.ndarray  # (n,) bool: the sagittal_back_model warning (§16)
 
     def __len__(self) -> int:
         return len(self.ok)

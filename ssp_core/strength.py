@@ -21,14 +21,14 @@ from typing import Annotated, Any, Literal, NamedTuple
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic_core import PydanticCustomError
 from scipy.special import ndtr
 
 from .data import constants as K
 from .data import table
 from .linkage import JOINTS
+from .posture import SIDES
 from .vec import cross, dot, norm, vec3
-
-SIDES = ("right", "left")
 
 #: the API's strength entries, in its order (a tie for the weakest goes to the first)
 ENTRIES = STRENGTH_ENTRIES = (
@@ -172,7 +172,11 @@ class StrengthLimits(BaseModel):
     @model_validator(mode="after")
     def _ordered(self) -> StrengthLimits:
         if not self.upper_pct < self.design_pct:
-            raise ValueError("upper_pct must be less than design_pct")
+            raise PydanticCustomError(
+                "limits_order",
+                "the upper limit must be below the design limit",
+                {"field": "upper_pct", "accepted": "0 < upper_pct < design_pct < 100"},
+            )
         return self
 
 

@@ -18,6 +18,8 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_val
 from pydantic_core import PydanticCustomError
 
 from .data import constants as K
+from .strength import StrengthOptions
+from .summary import CRITERIA
 from .validation import fmt as _fmt
 from .validation import validate
 
@@ -265,6 +267,12 @@ class Options(RequestModel):
         default=K.INTENSITY_CAP_DEFAULT_N_PER_CM2,
     )
     support: Support = Field(default="both", description="Which feet stand on the ground.")
+    strength: StrengthOptions | None = Field(
+        default=None,
+        description="Joint strength (docs/model.md §15): the population's age group, your "
+        "own tables for joints without a sourced default, and the design / upper limits. "
+        "Absent: 18-25, the default lower-limb population, NIOSH 1981 limits.",
+    )
 
     @property
     def limits_n(self) -> tuple[float, float]:
@@ -305,11 +313,12 @@ _DEFAULTS = Options()
 
 
 class L4L5Load(RequestModel):
-    """The L4/L5 load in the local frame of docs/model.md §7: (lateral right, anterior, axial up)."""
+    """The L4/L5 load in the local frame of docs/model.md §7 (lateral right, anterior,
+    axial up)."""
 
     force_n: L4L5Force = Field(
-        description="Resultant force at L4/L5 of everything above it (docs/model.md §1), local frame "
-        "[lateral, anterior, axial]; an upright trunk carrying 450 N is [0, 0, -450]. "
+        description="Resultant force at L4/L5 of everything above it (docs/model.md §1), "
+        "local frame [lateral, anterior, axial]; an upright trunk carrying 450 N is [0, 0, -450]. "
         f"Each component from {-K.L4L5_FORCE_LIMIT_N:g} to {K.L4L5_FORCE_LIMIT_N:g} N [N].",
         json_schema_extra={"x-unit": "N"},
     )
@@ -332,4 +341,26 @@ class L4L5Load(RequestModel):
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | L4L5Load) -> L4L5Load:
         """The load from the JSON shape of ``POST /v1/lowback/l4l5``; InvalidInput if bad."""
+        return validate(cls, data)
+
+
+Criterion = Literal[CRITERIA]  # type: ignore[valid-type]
+
+
+class MaxLoadRequest(RequestModel):
+    """A task and the criteria its hand load must keep (docs/model.md §17)."""
+
+    task: Task
+    criteria: list[Criterion] | None = Field(  # type: ignore[valid-type]
+        default=None,
+        min_length=1,
+        max_length=len(CRITERIA),
+        description="Which criteria the load must keep: compression (governing compression "
+        "below the action limit), strength (every joint with a percent capable at or above "
+        "the design limit), balance (acceptable). Absent: all three.",
+    )
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | MaxLoadRequest) -> MaxLoadRequest:
+        """The request from the JSON shape of ``POST /v1/analyses:max-load``."""
         return validate(cls, data)

@@ -1,8 +1,8 @@
-"""The strength, summary and max-load modules fed from today's pipeline, for the tests.
+"""The strength, summary and max-load results of the real pipeline, shaped for the tests.
 
-The pipeline does not call them yet; this wiring (what the analysis stage will do) takes
-the joint moments and frames from its internals and the low back and balance results
-from its analyses, so that the modules can be checked against the worked examples.
+``evaluate`` and ``max_load`` go through ``analyze_batch`` and ``ssp_core.max_load``;
+``arrays`` and ``task_demands`` expose the stages' inputs for the unit tests of
+``strength.demands``.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ssp_core import Task, analyze_many, linkage, maxload, statics, strength, summary
+import ssp_core
+from ssp_core import Task, analysis, analyze_batch, linkage, maxload, statics, strength, summary
 from ssp_core.analysis import _stack
-from ssp_core.errors import InvalidInput
 
 
 class Evaluated(NamedTuple):
@@ -54,39 +54,27 @@ def evaluate(
         strength.DEFAULT_OPTIONS
     ),
 ) -> Evaluated:
-    """Strength and summary of tasks that do not lift the subject off the ground."""
-    inp, link, st = arrays(task_dicts)
-    d = task_demands(inp, link, st)
-    sexes = [t["subject"]["sex"] for t in task_dicts]
-    s = strength.assess(d, sexes, inp.bodies.mass_kg, inp.bodies.stature_m, options)
-    results = analyze_many([Task.from_dict(t) for t in task_dicts])
-    if any(isinstance(r, InvalidInput) for r in results):
+    """Strength and summary of tasks that do not lift the subject off the ground, from
+    the real pipeline (``analyze_batch``); ``options`` go in as each task's
+    ``options.strength``."""
+    opts = [options] * len(task_dicts) if isinstance(options, strength.StrengthOptions) else options
+    tasks = []
+    for d, o in zip(task_dicts, opts, strict=True):
+        t = copy.deepcopy(d)
+        if o != strength.DEFAULT_OPTIONS:
+            t.setdefault("options", {})["strength"] = o.model_dump(exclude_none=True)
+        tasks.append(Task.from_dict(t))
+    a = analyze_batch(tasks)
+    if not a.ok.all():
         raise AssertionError("a task lifts the subject off the ground")
-    rs: list[dict[str, Any]] = results  # type: ignore[assignment]
-    l5 = [r["low_back"]["l5s1"] for r in rs]
-    mi = [r["low_back"]["l4l5"]["min_intensity"] for r in rs]
-
-    def col(rows: list[dict[str, Any]], key: str) -> np.ndarray:
-        return np.array([np.nan if r[key] is None else r[key] for r in rows], dtype=float)
-
-    summ = summary.summarize(
-        col(l5, "compression_n"),
-        col(mi, "compression_n"),
-        inp.action_n,
-        inp.maximum_n,
-        np.array([m["exceeds_capacity"] for m in mi], dtype=bool),
-        s.percent_capable,
-        s.design_pct,
-        s.upper_pct,
-        summary.balance_codes([r["balance"]["status"] for r in rs]),
-    )
+    inp, link, st = arrays(task_dicts)
     return Evaluated(
-        d,
-        s,
-        summ,
-        col(l5, "lateral_bending_moment_nm"),
-        col(l5, "twisting_moment_nm"),
-        st.lifted,
+        task_demands(inp, link, st),
+        a.strength,
+        a.summary,
+        a.l5s1.lateral_bending_moment_nm,
+        a.l5s1.twisting_moment_nm,
+        ~a.ok,
     )
 
 
@@ -125,16 +113,19 @@ def task_pattern(task: dict[str, Any]) -> maxload.Pattern:
 def max_load(
     task: dict[str, Any], criteria: Sequence[str] = summary.CRITERIA
 ) -> tuple[maxload.MaxLoad, maxload.Pattern, list[int]]:
-    """§17 for one task through today's pipeline; also the batch sizes evaluate saw."""
-    p = task_pattern(task)
-    inp, _, _ = arrays([task])
-    bw = float(inp.bodies.body_weight_n[0])
-    cap, reason = maxload.cap_total(p, bw)
+    """§17 for one task through the real pipeline's ``max_load``, with the batch sizes
+    its search handed to the pipeline (the grid must go as one batch)."""
     sizes: list[int] = []
+    real = analysis._analyze_chunk
 
-    def ev(totals: np.ndarray) -> np.ndarray:
-        sizes.append(totals.shape[0])
-        e = evaluate([with_total(task, p, float(t)) for t in totals])
-        return maxload.passes(e.summary, criteria)
+    def counting(tasks: Any, hand_force_n: Any = None) -> Any:
+        sizes.append(len(tasks))
+        return real(tasks, hand_force_n)
 
-    return maxload.search(ev, cap, reason), p, sizes
+    analysis._analyze_chunk = counting  # type: ignore[assignment]
+    try:
+        r = ssp_core.max_load(task, criteria)
+    finally:
+        analysis._analyze_chunk = real  # type: ignore[assignment]
+    # the last call is the analysis at the answer, not part of the search
+    return maxload.MaxLoad(r.total_n, r.binding, r.evaluations), task_pattern(task), sizes[:-1]

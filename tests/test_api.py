@@ -17,6 +17,8 @@ ANALYSIS_KEYS = {
     "ground",
     "balance",
     "equilibrium",
+    "strength",
+    "summary",
     "warnings",
 }
 JOINTS = {
@@ -107,7 +109,11 @@ def test_warnings_name_the_field(client):
     task["posture"]["trunk"]["lateral_bend_deg"] = 40
     body = client.post("/v1/analyses", json=task).json()
     codes = {w["code"]: w["field"] for w in body["warnings"]}
-    assert codes == {"lateral_bend_large": "/posture/trunk/lateral_bend_deg"}
+    assert codes == {
+        "lateral_bend_large": "/posture/trunk/lateral_bend_deg",
+        # bent 40° sideways, the upper body's weight bends L5/S1 laterally: past 20 N·m
+        "sagittal_back_model": "/posture/trunk",
+    }
 
 
 def test_l4l5_distribution(client, conforms):

@@ -149,6 +149,8 @@ fuzz_schema.app = create_app(Settings(batch_processes=1))  # its batches are sma
 CROSS_FIELD_RULES = {
     ("/hand_loads", "urn:ssp:problem:invalid-task"),  # loads that lift the subject off the ground
     ("/options/limits/action_n", "urn:ssp:problem:validation-error"),  # action_n < maximum_n
+    # upper_pct < design_pct
+    ("/options/strength/limits/upper_pct", "urn:ssp:problem:validation-error"),
 }
 
 
@@ -165,7 +167,7 @@ def valid_tasks_are_analysed(ctx, response, case) -> bool | None:
     if 200 <= response.status_code < 300:
         return True
     assert response.status_code == 422, (response.status_code, response.text[:500])
-    named = _problem_pointers(response)
+    named = {(pointer.removeprefix("/task"), kind) for pointer, kind in _problem_pointers(response)}
     assert named and named <= CROSS_FIELD_RULES, named
     return True
 
@@ -196,7 +198,7 @@ def test_schema_generated_requests_conform(case):
         # fails whenever this is the first test of its process (the programs uncompiled)
         case.call()
         assert fuzz_schema.app.state.readiness.ready.wait(READY_TIMEOUT_S)
-    if case.operation.label == "POST /v1/analyses":
+    if case.operation.label in ("POST /v1/analyses", "POST /v1/analyses:max-load"):
         excluded, extra = [checks.positive_data_acceptance], [valid_tasks_are_analysed]
     elif case.operation.label == "POST /v1/analyses:batch":
         excluded = [checks.negative_data_rejection]

@@ -176,6 +176,10 @@ def test_warnings_are_returned_not_raised() -> None:
         ("lateral_bend_large", "/posture/trunk/lateral_bend_deg"),
         ("axial_rotation_large", "/posture/trunk/axial_rotation_deg"),
         ("trunk_flexion_large", "/posture/trunk/flexion_deg"),
+        # knees flexed 160°: past the end of the knee's strength curve (docs/model.md §15)
+        ("strength_out_of_range", "/posture/right/lower_leg_deg"),
+        ("strength_out_of_range", "/posture/left/lower_leg_deg"),
+        ("sagittal_back_model", "/posture/trunk"),  # bent 40° and twisted 70°
     }
     hyper = analyze(Task.from_dict(S.task(legs=(80, 95))))
     assert [w["code"] for w in hyper["warnings"]] == ["knee_hyperextended", "knee_hyperextended"]

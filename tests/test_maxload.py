@@ -11,7 +11,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import ssp_core
 from ssp_core import maxload
 from ssp_core.data import constants as K
 from ssp_core.maxload import MaxLoad, cap_total, hand_forces, pattern, search
@@ -204,15 +203,21 @@ def test_criteria_not_asked_for_always_pass() -> None:
     assert got.binding in ("compression", "strength") and got.total_n > 14.1851 + TOLERANCE_N
 
 
-@pytest.mark.skipif(not hasattr(ssp_core, "max_load"), reason="ssp_core.max_load not wired yet")
 @pytest.mark.parametrize("name", sorted(MAX_LOAD))
-def test_worked_example_through_the_library(name: str) -> None:
+def test_worked_example_over_http(client, name: str) -> None:
+    """POST /v1/analyses:max-load answers the worked example: the total within 0.1 N, the
+    binding criterion, the hands' shares and the analysis at the answer."""
     want, binding = MAX_LOAD[name]
-    result = ssp_core.max_load(ssp_core.Task.from_dict(WORKED_EXAMPLES[name]))  # type: ignore[attr-defined]
-    got = result if isinstance(result, dict) else result._asdict()
+    r = client.post("/v1/analyses:max-load", json={"task": WORKED_EXAMPLES[name]})
+    assert r.status_code == 200, r.text
+    got = r.json()
     assert abs(got["max_total_n"] - want) <= TOLERANCE_N
     assert got["binding"] == binding
-    assert got["evaluations"] >= 65
+    assert got["evaluations"] >= 1 + 64
+    assert math.isclose(got["hands"]["right"] + got["hands"]["left"], got["max_total_n"])
+    codes = [w["code"] for w in got["analysis"]["warnings"]]
+    assert "upper_body_strength_unchecked" in codes  # no upper-body table was given
+    assert got["analysis"]["summary"]["status"] in ("acceptable", "caution")
 
 
 def test_upper_body_unchecked_warning() -> None:

@@ -15,7 +15,7 @@ from ssp_core.validation import validate
 from .. import schemas, selection
 from ..compute import run_core, settings_of
 from ..errors import BATCH_TOO_LARGE, ProblemError, field_error, invalid_input_problem
-from ..examples import ANALYSIS_EXAMPLES, BATCH_EXAMPLES
+from ..examples import ANALYSIS_EXAMPLES, BATCH_EXAMPLES, MAX_LOAD_EXAMPLES
 from ..metrics import Metrics
 from ..openapi import problem_responses
 from ..routing import JSONResponse, Route
@@ -148,3 +148,32 @@ async def analyze_batch(
     metrics.batch_items.observe(n)
     metrics.count_analyses(ok=ok, invalid=n - ok)
     return Response(body, media_type="application/json")
+
+
+def max_load_json(req: ssp_core.task.MaxLoadRequest) -> dict[str, Any]:
+    """The maximum-load search and its answer in the JSON shape."""
+    result = ssp_core.max_load(req.task, req.criteria)
+    return ssp_core.encode.max_load(result)
+
+
+@router.post(
+    "/analyses:max-load",
+    response_model=schemas.MaxLoadResponse,
+    summary="Find the maximum acceptable hand load",
+    response_description="The largest total hand load, what binds it, and the analysis there.",
+    responses=problem_responses(400, 401, 413, 415, 422, 503, path="/v1/analyses:max-load"),
+)
+async def max_load(
+    request: Request,
+    body: Annotated[ssp_core.task.MaxLoadRequest, Body(openapi_examples=MAX_LOAD_EXAMPLES)],
+) -> Response:
+    """How heavy may the load be in this posture? Walking up from zero load, the largest
+    total hand load before the first that breaks the criteria (docs/model.md §17), split
+    and directed as the task's hand loads are (their magnitudes give the shares; a task
+    without hand loads means both hands, straight down, half each). The 64-step grid and
+    the bisection to 0.1 N take about 75 analyses. Without an upper-body strength table
+    the analysis carries the warning `upper_body_strength_unchecked`.
+    """
+    result = await run_core(request, max_load_json, body)
+    _metrics(request).count_analyses(ok=1, invalid=0)
+    return JSONResponse(result)

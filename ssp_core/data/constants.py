@@ -101,4 +101,3 @@ MAX_LOAD_TOLERANCE_N = 0.1  # docs/model.md §17.2: bisect until the ends are un
 # docs/model.md §17.1: evaluate at the cap times this, so that round-off at an exact
 # lift-off cap does not trip the lift-off rule of §5
 MAX_LOAD_CAP_FACTOR = 1.0 - 1e-9
-
