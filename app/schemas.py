@@ -525,6 +525,11 @@ class ReferenceTables(ResponseModel):
     population: PopulationTable
     segments: SegmentTable
     muscles: MuscleTable
+    strength: dict[str, Any] = Field(
+        description="The default joint strength population (docs/model.md §15): Anderson, "
+        "Madigan & Nussbaum 2007 coefficients by joint direction, sex and age group, and "
+        "the NIOSH 1981 design and upper limits, with their sources."
+    )
 
 
 class Status(ResponseModel):

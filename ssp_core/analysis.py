@@ -466,10 +466,10 @@ def l4l5_distribution(
 
 
 def reference_tables() -> dict[str, Any]:
-    """The population and segment tables in use (with their sources) and the muscle table."""
+    """The population, segment, muscle and strength tables in use, with their sources."""
     from .data import table
 
-    return {**population_table(), "muscles": table("muscles")}
+    return {**population_table(), "muscles": table("muscles"), "strength": table("strength")}
 
 
 WARM_UP_TASK: dict[str, Any] = {
