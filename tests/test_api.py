@@ -146,7 +146,9 @@ def test_populations(client, conforms):
     assert body["segments"]["links"]["upper_arm"]["length_per_stature"] == 0.188
     strength = body["strength"]  # the strength tables, each with its source
     assert "Anderson" in strength["source"] and "NIOSH" in strength["limits"]["source"]
-    assert {"hip_extension", "knee_flexion", "ankle_dorsiflexion"} <= strength["coefficients"].keys()
+    assert {"hip_extension", "knee_flexion", "ankle_dorsiflexion"} <= strength[
+        "coefficients"
+    ].keys()
     schemas.ReferenceTables.model_validate(body)
     conforms("ReferenceTables", body)
 
