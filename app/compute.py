@@ -12,12 +12,16 @@ Why anyio's hop and not a dedicated thread fed by a queue (tried): the queue sav
 without letting go of the GIL, so the event loop waited for the interpreter's forced
 switch (5 ms) each time; in ``bench.soak`` the /livez maximum went from 27 to 110 ms. Here
 each computation is started from the event loop, so the loop runs between any two.
+
+A large batch that goes to the worker processes does not take the slot: it is awaited
+on the event loop (:func:`await_within_timeout`), so single analyses keep the slot while
+it computes; the same timeout applies to it.
 """
 
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
+from collections.abc import Awaitable, Callable
 from typing import TypeVar
 
 import anyio
@@ -55,12 +59,21 @@ def _alone(fn: Callable[..., T], *args: object) -> T:
 
 
 async def run_core(request: Request, fn: Callable[..., T], *args: object) -> T:
+    """``fn(*args)`` in the compute slot, within the request timeout."""
+    return await await_within_timeout(
+        request,
+        anyio.to_thread.run_sync(
+            _alone, fn, *args, abandon_on_cancel=True, limiter=_limiter(request)
+        ),
+    )
+
+
+async def await_within_timeout(request: Request, work: Awaitable[T]) -> T:
+    """``work`` awaited, or cancelled past ``request_timeout_s`` (a 503 problem)."""
     timeout = settings_of(request).request_timeout_s
     try:
         with anyio.fail_after(timeout):
-            return await anyio.to_thread.run_sync(
-                _alone, fn, *args, abandon_on_cancel=True, limiter=_limiter(request)
-            )
+            return await work
     except TimeoutError:
         raise ProblemError(
             TIMEOUT,

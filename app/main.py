@@ -26,7 +26,7 @@ from .middleware import (
 from .routes import analyses, health, lowback, reference
 from .routing import JSONResponse
 from .security import HEADER, ApiKeyGuard, KeyRing, require_api_key
-from .settings import Settings
+from .settings import Settings, batch_pool_processes
 
 log = logging.getLogger("app")
 
@@ -60,10 +60,16 @@ def _lifespan(warmup: Callable[[], object]) -> Callable[[FastAPI], AsyncContextM
 
         def start() -> None:
             warmup()
-            processes = app.state.settings.batch_processes
-            if processes != 1:  # worker processes for large batches, each warmed up
+            settings: Settings = app.state.settings
+            processes = batch_pool_processes(
+                settings.batch_processes, settings.workers, ssp_core.parallel.usable_cpus()
+            )
+            if processes:  # worker processes for large batches, each warmed up
                 app.state.analyzer = ssp_core.ParallelAnalyzer(
-                    processes or None, preload=["app.routes.analyses"]
+                    processes,
+                    preload=["app.routes.analyses"],
+                    pool=True,
+                    nice=settings.batch_nice,
                 )
             freeze_startup_objects()
 

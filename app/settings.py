@@ -56,8 +56,16 @@ class Settings(BaseSettings):
         default=0,
         ge=0,
         le=64,
-        description="processes that share one large batch (0 = one per CPU this process may "
-        "use, 1 = in the serving process); with several uvicorn workers, each has its own",
+        description="processes each uvicorn worker has for large batches (0 = the host's "
+        "usable CPUs shared out among the workers, at least one each; 1 = none, batches "
+        "are computed in the serving process; n = n each)",
+    )
+    batch_nice: int = Field(
+        default=10,
+        ge=0,
+        le=19,
+        description="added to the batch processes' niceness, so that single requests win "
+        "the CPU over a batch's chunks (0 = the same priority)",
     )
     api_keys: Annotated[list[SecretStr], NoDecode] = Field(
         default_factory=list, description="accepted X-API-Key values; empty = no key required"
@@ -72,3 +80,21 @@ class Settings(BaseSettings):
     @classmethod
     def _comma_separated(cls, value: object) -> object:
         return _split(value)
+
+
+def batch_pool_processes(batch_processes: int, workers: int, cpus: int) -> int:
+    """How many batch processes each uvicorn worker makes; 0 = none (in-process batches).
+
+    ``SSP_BATCH_PROCESSES=0`` sizes the pools per host, not per worker: each of the
+    ``workers`` (SSP_WORKERS, which every worker reads too) gets ``cpus // workers``, at
+    least one, so that the host runs about one batch process per CPU however many
+    workers there are (one pool per CPU in each worker made workers × CPUs processes
+    fight over the CPUs). Even one process is a pool: the batch leaves the serving
+    process, whose compute slot stays free for single requests. ``1`` keeps batches in
+    the serving process (no pool); ``n`` > 1 is ``n`` per worker, as asked.
+    """
+    if batch_processes == 1:
+        return 0
+    if batch_processes == 0:
+        return max(1, cpus // workers)
+    return batch_processes

@@ -6,6 +6,7 @@ import functools
 from collections.abc import Sequence
 from typing import Annotated, Any
 
+import anyio.to_thread
 import orjson
 from fastapi import APIRouter, Body, Query, Request, Response
 from pydantic import ValidationError
@@ -13,7 +14,7 @@ from pydantic import ValidationError
 import ssp_core
 
 from .. import schemas, selection
-from ..compute import run_core, settings_of
+from ..compute import await_within_timeout, run_core, settings_of
 from ..errors import (
     BATCH_TOO_LARGE,
     INVALID_TASK,
@@ -141,7 +142,19 @@ def run_batch(
     items: Sequence[Any], fields: selection.Tree | None, analyzer: ssp_core.ParallelAnalyzer
 ) -> tuple[bytes, int]:
     """The response body (every item's result or problem, in order) and the count of results."""
-    parts = analyzer.map_chunks(functools.partial(batch_chunk, fields), items)
+    return batch_body(analyzer.map_chunks(functools.partial(batch_chunk, fields), items))
+
+
+async def run_pooled_batch(
+    items: Sequence[Any], fields: selection.Tree | None, analyzer: ssp_core.ParallelAnalyzer
+) -> tuple[bytes, int]:
+    """:func:`run_batch` for a batch the worker processes compute, awaited outside the
+    compute slot; the body is joined in a thread of its own (tens of MiB: not on the loop)."""
+    parts = await analyzer.map_chunks_async(functools.partial(batch_chunk, fields), items)
+    return await anyio.to_thread.run_sync(batch_body, parts)
+
+
+def batch_body(parts: list[tuple[bool, bytes]]) -> tuple[bytes, int]:
     ok = sum(analysed for analysed, _ in parts)
     return b'{"items":[' + b",".join(body for _, body in parts) + b"]}", ok
 
@@ -182,8 +195,12 @@ async def analyze_batch(
             [field_error("/items", f"has {n} items", f"at most {limit} items")],
         )
     tree = selection.parse(fields)
-    analyzer = request.app.state.analyzer
-    body, ok = await run_core(request, run_batch, batch.items, tree, analyzer)
+    analyzer: ssp_core.ParallelAnalyzer = request.app.state.analyzer
+    if analyzer.runs_here(n):  # in this process: in the compute slot, as a single is
+        body, ok = await run_core(request, run_batch, batch.items, tree, analyzer)
+    else:  # in the worker processes: awaited without holding the slot
+        work = run_pooled_batch(batch.items, tree, analyzer)
+        body, ok = await await_within_timeout(request, work)
     metrics = _metrics(request)
     metrics.batch_items.observe(n)
     metrics.count_analyses(ok=ok, invalid=n - ok)
