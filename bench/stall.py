@@ -5,18 +5,18 @@
 
 For each worker count it starts the service (``python -m app``, as bench.http does:
 SSP_LOG_LEVEL=warning, SSP_BATCH_PROCESSES=--batch-processes, default 0 = the service's
-default) on a free loopback port, waits for every worker's /readyz, warms up (singles,
-and a small pooled batch on every worker), then measures a steady stream of single
-``POST /v1/analyses`` (FLOOR_LIFT) on one keep-alive connection, one request at a time
-with ``--gap-ms`` between an answer and the next request:
+default; SSP_KEEP_ALIVE_S=75 unless set) on a free loopback port, waits for every
+worker's /readyz, warms up (singles, and a small pooled batch on every worker), then
+measures a steady stream of single ``POST /v1/analyses`` (FLOOR_LIFT) on one keep-alive
+connection, one request at a time with ``--gap-ms`` between an answer and the next:
 
 1. idle: ``--idle-requests`` singles (at most ``--idle-s`` s) with nothing else running;
 2. during: the same stream while one ``POST /v1/analyses:batch`` of ``--batch-items``
    random valid tasks is in flight on a second connection, which is opened (and
    reopened, a bounded number of times) until the same uvicorn worker as the singles'
    connection has accepted it: the case where a batch could hold that worker's compute
-   slot. Only singles sent after the batch was sent and answered before its response
-   was read count (one answered after it, sent before, counts too: a stalled
+   slot. The singles sent from when the batch's body has been sent until its response
+   has been read count (one sent before the end and answered after it too: a stalled
    single is the point). Bounded by the batch's end and ``--max-s``.
 
 The table gives, per phase, the count of singles, their median, p99 (nearest rank) and
@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import threading
 import time
@@ -169,6 +170,9 @@ def send_batch(
 def measure(
     workers: int, args: argparse.Namespace, batch_body: bytes, n_items: int, warm_body: bytes
 ) -> dict[str, Any]:
+    # the singles' connection idles while the batch's is being placed on its worker: held
+    # open past the default 5 s
+    os.environ.setdefault("SSP_KEEP_ALIVE_S", "75")
     server = Server(batch_processes=args.batch_processes, workers=workers)
     body = orjson.dumps(FLOOR_LIFT)
     with running(server):
