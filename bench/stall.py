@@ -20,7 +20,9 @@ connection, one request at a time with ``--gap-ms`` between an answer and the ne
    single is the point). Bounded by the batch's end and ``--max-s``.
 
 The table gives, per phase, the count of singles, their median, p99 (nearest rank) and
-maximum latency, the batch's end-to-end time, and p99(during)/p99(idle). Latency is
+maximum latency, how many cores other processes of the machine kept busy meanwhile (on a
+shared machine, the noise under the tail), the batch's end-to-end time, and
+p99(during)/p99(idle). Latency is
 measured in this process from the request's first byte sent to the response read
 whole; the client shares the machine's cores with the service, as a colocated client
 would. Only loopback traffic; every wait is bounded. The server is stopped at the end,
@@ -44,7 +46,7 @@ from typing import Any
 import orjson
 
 from . import proc
-from .http import Server, running, warm_batches
+from .http import CpuWatch, Server, running, warm_batches
 from .tasks import FLOOR_LIFT, random_valid_tasks
 
 HOST = proc.HOST
@@ -68,8 +70,10 @@ def nearest_rank(sorted_values: list[float], p: float) -> float:
 class Phase:
     latencies_s: list[float] = field(default_factory=list)
     non200: int = 0
+    other_cores: float = math.nan  # other processes' CPU meanwhile: the machine's noise
+    sent_at_s: list[float] = field(default_factory=list)  # from the phase's start
 
-    def figures(self) -> dict[str, float]:
+    def figures(self) -> dict[str, Any]:
         xs = sorted(self.latencies_s)
         return {
             "n": len(xs),
@@ -77,6 +81,15 @@ class Phase:
             "p99_ms": nearest_rank(xs, 99) * 1e3,
             "max_ms": (xs[-1] if xs else math.nan) * 1e3,
             "non200": self.non200,
+            "other_cores": self.other_cores,
+            # the slowest three: when in the phase they were sent, how long they took
+            "slowest": sorted(
+                (
+                    (round(t, 3), round(x * 1e3, 1))
+                    for t, x in zip(self.sent_at_s, self.latencies_s, strict=True)
+                ),
+                key=lambda tx: -tx[1],
+            )[:3],
         }
 
 
@@ -122,13 +135,16 @@ def stream(
     max_s: float,
 ) -> None:
     """Singles one after another until ``until`` is set, ``max_requests`` or ``max_s``."""
-    end = time.monotonic() + max_s
+    start = time.monotonic()
+    end = start + max_s
     while not until.is_set() and len(phase.latencies_s) < max_requests:
-        if time.monotonic() > end:
+        sent_s = time.monotonic()
+        if sent_s > end:
             break
         seconds, status = single(conn, body)  # counts if sent before the end
         if status == 200:
             phase.latencies_s.append(seconds)
+            phase.sent_at_s.append(sent_s - start)
         else:
             phase.non200 += 1
         time.sleep(gap_s)
@@ -179,7 +195,8 @@ def measure(
         log(f"{workers} worker(s), port {server.port}; waiting for /readyz")
         server.wait_ready()
         worker_pids = list(server.worker_pids)
-        pools = {w: len(proc.pool_processes(w)) for w in worker_pids}
+        assert server.proc is not None
+        pgid = server.proc.pid
         log(f"workers {worker_pids}; warming up")
         warm_batches(server, warm_body)
         conn = connect_to(server, None)
@@ -190,9 +207,17 @@ def measure(
 
         log(f"idle: {args.idle_requests} singles on worker {target}")
         idle = Phase()
-        stream(
-            conn, body, idle, args.gap_ms / 1e3, threading.Event(), args.idle_requests, args.idle_s
-        )
+        with CpuWatch(pgid) as watch:
+            stream(
+                conn,
+                body,
+                idle,
+                args.gap_ms / 1e3,
+                threading.Event(),
+                args.idle_requests,
+                args.idle_s,
+            )
+        idle.other_cores = watch.other_cores
 
         log(f"during a {n_items}-item batch on the same worker")
         bconn = connect_to(server, target)
@@ -201,7 +226,9 @@ def measure(
         sender.start()
         assert sent.wait(60)
         during = Phase()
-        stream(conn, body, during, args.gap_ms / 1e3, done, 10**6, args.max_s)
+        with CpuWatch(pgid) as watch:
+            stream(conn, body, during, args.gap_ms / 1e3, done, 10**6, args.max_s)
+        during.other_cores = watch.other_cores
         sender.join(args.max_s + 300)
         bconn.close()
         conn.close()
@@ -226,6 +253,7 @@ def print_table(runs: list[dict[str, Any]]) -> None:
         "p99 ms",
         "max ms",
         "non-200",
+        "other CPU",
         "batch s",
         "p99 ratio",
     ]
@@ -245,6 +273,7 @@ def print_table(runs: list[dict[str, Any]]) -> None:
                     f"{f['p99_ms']:.2f}",
                     f"{f['max_ms']:.2f}",
                     str(f["non200"]),
+                    f"{f['other_cores']:.2f}",
                     f"{r['batch_s']:.2f}" if phase == "during" else "",
                     f"{ratio:.1f}" if phase == "during" else "",
                 ]
@@ -314,6 +343,9 @@ def main(argv: list[str] | None = None) -> int:
         + " ".join(Path("/proc/loadavg").read_text().split()[:3])
     )
     print_table(runs)
+    for r in runs:
+        slowest = ", ".join(f"{ms:g} ms at +{t:g} s" for t, ms in r["during"]["slowest"])
+        print(f"{r['workers']} worker(s), slowest singles during the batch: {slowest}")
     if args.json is not None:
         args.json.write_text(json.dumps(runs, indent=1))
     return 0
