@@ -154,7 +154,7 @@ def stream(
 class BatchResult:
     seconds: float = math.nan
     status: int = 0
-    items: int = 0
+    content: bytes = b""
 
 
 def send_batch(
@@ -173,12 +173,11 @@ def send_batch(
         conn.send(body)
         sent.set()
         resp = conn.getresponse()
-        content = resp.read()
+        out.content = resp.read()
         out.seconds = time.perf_counter() - t0
         out.status = resp.status
-        if resp.status == 200:
-            out.items = len(orjson.loads(content)["items"])
-    finally:
+    finally:  # parsed later: tens of MiB parsed here would hold this process's GIL, and
+        # the singles' thread with it
         sent.set()
         done.set()
 
@@ -232,8 +231,9 @@ def measure(
         sender.join(args.max_s + 300)
         bconn.close()
         conn.close()
-        if result.status != 200 or result.items != n_items:
-            raise RuntimeError(f"the batch got {result.status} with {result.items} items")
+        items = len(orjson.loads(result.content)["items"]) if result.status == 200 else 0
+        if result.status != 200 or items != n_items:
+            raise RuntimeError(f"the batch got {result.status} with {items} items")
     return {
         "workers": workers,
         "pool_processes": pools,
