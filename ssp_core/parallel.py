@@ -145,7 +145,9 @@ class ParallelAnalyzer:
         queued, so that no process idles between chunks); if the await is cancelled (a
         request timeout), the chunks not yet sent are dropped and those in the pool
         finish unread. Only for a batch that does not run here (:meth:`runs_here`): the
-        caller computes those itself, where it computes.
+        caller computes those itself, where it computes. Unlike :meth:`map_chunks`, the
+        cycle collector is not paused while the results arrive: the pause is
+        process-wide, and the caller's other requests go on meanwhile.
         """
         if self._pool is None or self.runs_here(len(items)):
             raise ValueError(f"a batch of {len(items)} items runs in the calling process")
