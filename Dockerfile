@@ -26,25 +26,25 @@ RUN python3 -m venv /opt/venv
 ENV PATH=/opt/venv/bin:$PATH
 WORKDIR /src
 
-# The third-party dependencies first, read from pyproject.toml alone, so that this
-# (slow) layer is rebuilt only when the dependency list changes.
-COPY pyproject.toml ./
+# The third-party dependencies first, exactly as requirements/runtime.lock pins them
+# (each file checked against its sha256; the lock is universal, so it serves any
+# python:3.11+ base), so that this (slow) layer is rebuilt only when the lock changes.
+COPY requirements/runtime.lock ./requirements/
 RUN --mount=type=cache,target=/root/.cache/pip,sharing=locked \
     --mount=type=secret,id=pip.conf \
     --mount=type=secret,id=pip-ca.pem \
     export PIP_CONFIG_FILE=/run/secrets/pip.conf \
- && python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" > /tmp/requirements.txt \
- && pip install -r /tmp/requirements.txt
+ && pip install --require-hashes -r requirements/runtime.lock
 
-# Then the project itself.
-COPY README.md ./
+# Then the project itself, with the build backend the lock pinned (nothing more fetched).
+COPY pyproject.toml README.md ./
 COPY ssp_core ./ssp_core
 COPY app ./app
 RUN --mount=type=cache,target=/root/.cache/pip,sharing=locked \
     --mount=type=secret,id=pip.conf \
     --mount=type=secret,id=pip-ca.pem \
     export PIP_CONFIG_FILE=/run/secrets/pip.conf \
- && pip install . \
+ && pip install --no-deps --no-build-isolation . \
  && cd / && python -c "import app.main, ssp_core"
 
 # ---------------------------------------------------------------- runtime

@@ -198,7 +198,21 @@ def test_runtime_stage_copies_the_venv_from_the_builder(dockerfile, final_stage)
     copies = [flags(a).get("from") for w, a in final_stage if w == "COPY"]
     assert builder[-1] in copies, "the runtime stage copies nothing from the builder"
     runs = " ".join(a for w, a in stages(dockerfile)[0] if w == "RUN")
-    assert "pip install ." in runs
+    assert "pip install --no-deps --no-build-isolation ." in runs
+
+
+def test_builder_installs_the_hashed_runtime_lock_before_the_project(dockerfile):
+    """The image gets exactly the versions that requirements/runtime.lock pins, each file
+    checked against its hash, and then the project with no dependency of its own."""
+    builder = stages(dockerfile)[0]
+    copies = [strip_flags(a).split()[:-1] for w, a in builder if w == "COPY"]
+    runs = [a for w, a in builder if w == "RUN"]
+    lock = "requirements/runtime.lock"
+    lock_run = next(i for i, a in enumerate(runs) if f"pip install --require-hashes -r {lock}" in a)
+    project_run = next(i for i, a in enumerate(runs) if "--no-deps --no-build-isolation ." in a)
+    assert lock_run < project_run
+    assert copies[0] == [lock], "the lock alone first, so its layer outlives source changes"
+    assert not any(re.search(r"pip install(?! --)", a) for a in runs), "an unpinned install"
 
 
 def test_image_runs_as_a_fixed_non_root_uid(final_stage, manifests):
