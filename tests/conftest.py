@@ -11,10 +11,10 @@ import jsonschema_rs
 import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
-from hypothesis import settings as hypothesis_settings
 
 from app.main import create_app
 from app.settings import Settings
+from tests import hypothesis_profiles
 
 # Tests share large batches over processes only where they say so: a pool per test app
 # would cost seconds each (the service's default is one process per CPU).
@@ -22,11 +22,8 @@ os.environ.setdefault("SSP_BATCH_PROCESSES", "1")
 
 READY_TIMEOUT_S = 120  # a guard against a hung warm-up, not a measurement
 
-# In CI every property test draws the same examples (a red run can be rerun and seen
-# again); locally each run explores new ones and remembers failures in .hypothesis/.
-hypothesis_settings.register_profile("ci", derandomize=True, print_blob=True)
-if os.environ.get("CI"):
-    hypothesis_settings.load_profile("ci")
+# Before any test module builds its settings objects (they start from the profile).
+hypothesis_profiles.load()
 
 
 @contextmanager
