@@ -81,4 +81,30 @@ CUSTOM_LIMIT_MAX_N = 20_000.0  # MODEL.md §8
 # the base of support (89 % holding a load); MODEL.md §9 takes 0.9.
 STABILITY_REGION_FACTOR = 0.9
 
+# --- §13 posture from joint locations ------------------------------------------------
+# Landmark coordinates beyond 100 m of the lab origin (after units) are rejected: a
+# motion-capture volume, a camera's reconstruction or a 3DSSPP LOC file places people
+# within metres of its origin, so anything this large is a units or export mistake
+# (and at 100 m a coordinate's rounding, 1.4e-14 m, still keeps the angles of
+# segments 0.02 m long to ~1e-11 deg).
+LANDMARK_COORDINATE_MAX_M = 100.0
+MM_PER_M = 1000.0
+# MODEL.md §13.2: the hips' horizontal separation must be at least 0.02 m. The same
+# 2 cm serves every other direction taken between two landmarks (trunk, shoulder line,
+# arm segments, the legs' sagittal projections): joint centres estimated by motion
+# capture or video are good to 1-2 cm, so two landmarks closer than that give a
+# direction that is noise.
+LANDMARK_MIN_SEPARATION_M = 0.02
+# MODEL.md §13.4: a segment whose unit vector's horizontal part is shorter than this is
+# vertical, and its azimuth is reported as 90.
+LANDMARK_VERTICAL_EPS = 1e-9
+# A derived angle this close outside a §3 range is put on the range's end: landmarks
+# built in floating point from an in-range posture land outside by rounding (~1e-13
+# deg: f = 0 gives t_z = -1e-17), and the round trip is promised to 1e-9 deg.
+LANDMARK_ANGLE_ROUNDING_DEG = 1e-9
+# MODEL.md §13.7 warnings: landmark_length_mismatch beyond 20 % of the model's link;
+# leg_out_of_sagittal_plane beyond 15 deg (asin(|v_x| / |v|)).
+WARN_LANDMARK_LENGTH_MISMATCH = 0.20
+WARN_LEG_OUT_OF_SAGITTAL_DEG = 15.0
+
 DEG = math.pi / 180.0
