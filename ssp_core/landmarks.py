@@ -24,12 +24,14 @@ Choices where docs/model.md §13 leaves room (the project's resolution of each):
 
 - *Trunk below the hips.* f = atan2(t_z, t_y) lies in (-180, 180]; §3 accepts 0..180,
   so a shoulder centre below the hip centre (t_z < 0, head down) gives f < 0 and is
-  rejected naming the shoulders. t_z = -0.0 is read as +0.0 (a trunk exactly
-  horizontal backwards is f = 180, not -180); the legs' t_z likewise.
+  rejected naming the shoulders; the legs likewise (a hip below its knee, a knee below
+  its ankle) naming the knee or the ankle.
 - *Rounding at the ends of a range.* Landmarks built in floating point from an in-range
   posture can give an angle a hair outside its range (f = 0 gives t_z ~ -1e-17, so
   f ~ -1e-15); an angle within 1e-9 deg (constants.LANDMARK_ANGLE_ROUNDING_DEG) outside
-  is put on the range's end, anything further is rejected.
+  is put on the range's end, anything further is rejected. For flexion and the legs,
+  whose ranges end at 180, an angle within 1e-9 of -180 is the same direction (a trunk
+  horizontal backwards with t_z rounded to -1e-17, or -0.0) and is read as 180.
 - *Azimuths near vertical.* a = 90 where the unit vector's horizontal part is under 1e-9
   (§13.4). Between that and ~1e-6 the azimuth is set by rounding of the coordinates
   (an error of about eps * |coordinate| / horizontal length), but the segment's
@@ -112,6 +114,8 @@ _RANGES = (
 )  # fmt: skip
 _LO = np.array([r[0] for r in _RANGES])
 _HI = np.array([r[1] for r in _RANGES])
+# the atan2 angles whose range ends at 180 (flexion, legs), where -180 is the same direction
+_ENDS_AT_180 = np.array([k == 0 or k >= LEGS.start for k in range(len(_RANGES))])
 #: the landmark that decides each angle (§13.6): a segment's distal end; the trunk's
 #: angles are decided by both shoulders, named by the right one
 ANGLE_LANDMARK: tuple[str, ...] = (
@@ -268,12 +272,12 @@ def _directions(q: np.ndarray) -> dict[str, np.ndarray]:
     sagittal_m = np.hypot(leg[..., 1], leg[..., 2])
 
     angles = np.empty((n, len(ANGLES)))
-    angles[:, 0] = np.degrees(np.arctan2(t[:, 2] + 0.0, t[:, 1]))  # + 0.0: -0.0 -> +0.0
+    angles[:, 0] = np.degrees(np.arctan2(t[:, 2], t[:, 1]))
     angles[:, 1] = np.degrees(np.arcsin(tx))
     angles[:, 2] = np.degrees(np.arctan2(dot(ell, a0), dot(ell, l0)))
     angles[:, ARM_VERTICAL] = np.degrees(np.arctan2(arm[..., 2], horizontal))
     angles[:, ARM_HORIZONTAL] = np.where(vertical, 90.0, azimuth)
-    angles[:, LEGS] = np.degrees(np.arctan2(leg[..., 2] + 0.0, leg[..., 1]))
+    angles[:, LEGS] = np.degrees(np.arctan2(leg[..., 2], leg[..., 1]))
     return {
         "angles": angles,
         "trunk_m": trunk_m,
@@ -348,8 +352,11 @@ def derive_posture(
         body = body_frame(working)
         d = _directions(body.points_m)
     angles = d["angles"]
-    # rounding just outside a range goes onto its end (constants.LANDMARK_ANGLE_ROUNDING_DEG)
+    # Rounding just outside a range goes onto its end (constants.LANDMARK_ANGLE_ROUNDING_DEG).
+    # An atan2 angle whose range ends at 180 (flexion, legs) reads a z component rounded
+    # to just below 0 as just above -180: that is the same direction, 180.
     tol = K.LANDMARK_ANGLE_ROUNDING_DEG
+    angles = np.where(_ENDS_AT_180 & (angles <= -180.0 + tol), angles + 360.0, angles)
     near = (angles >= _LO - tol) & (angles <= _HI + tol)
     angles = np.where(near, np.clip(angles, _LO, _HI), angles)
 
