@@ -147,6 +147,8 @@ def pointer(landmark: str) -> str:
 # -- 1. lab frame -> working axes -------------------------------------------------------------
 def _frames(n: int, up: str | Sequence[str], units: str | Sequence[str]) -> tuple[Any, Any]:
     """(y_up (n,) bool, lab units per metre (n,)) from one value or one per frame."""
+    if isinstance(up, str) and isinstance(units, str) and up in ("+z", "+y") and units in _SCALE:
+        return np.full(n, up == "+y"), np.full(n, _SCALE[units])  # one frame for all: cheap
     ups = np.broadcast_to(np.asarray(up, dtype=object), (n,))
     unit = np.broadcast_to(np.asarray(units, dtype=object), (n,))
     for values, accepted in ((ups, ("+z", "+y")), (unit, tuple(_SCALE))):
@@ -326,10 +328,10 @@ _SEPARATIONS = (
 
 def _angle_error(col: int, value: float) -> InvalidInput:
     lo, hi = _RANGES[col]
-    both = " (from right_shoulder and left_shoulder)" if col < 3 else ""
+    who = "right_shoulder and left_shoulder give" if col < 3 else f"{ANGLE_LANDMARK[col]} gives"
     return InvalidInput(
         pointer(ANGLE_LANDMARK[col]),
-        f"gives a {_ANGLE_WORDS[col]} ({ANGLES[col].lstrip('/')}) of {value:.6g} deg{both}",
+        f"{who} a {_ANGLE_WORDS[col]} of {value:.6g} deg (posture{ANGLES[col]})",
         f"landmarks giving a {_ANGLE_WORDS[col]} from {_fmt(lo)} to {_fmt(hi)} deg",
     )
 
