@@ -33,11 +33,13 @@ Choices where docs/model.md §13 leaves room (the project's resolution of each):
   whose ranges end at 180, an angle within 1e-9 of -180 is the same direction (a trunk
   horizontal backwards with t_z rounded to -1e-17, or -0.0) and is read as 180.
 - *Azimuths near vertical.* a = 90 where the unit vector's horizontal part is under 1e-9
-  (§13.4). Between that and ~1e-6 the azimuth is set by rounding of the coordinates
-  (an error of about eps * |coordinate| / horizontal length), but the segment's
-  direction, which is all the analysis uses, is still exact to rounding: cos e times
-  any error in a is as small as the horizontal part itself. The round trip is promised
-  to 1e-9 deg only for segments at least 1e-6 from vertical.
+  (§13.4). Above that the azimuth is atan2 of the horizontal part, whose rounding
+  (~1e-16 of the coordinates) makes an azimuth error of about 1e-13 deg / cos e: under
+  1e-9 deg from cos e ~ 1e-4 (0.006 deg from vertical) on, but up to ~1e-7 deg at the
+  1e-6 where §13 stops comparing azimuths. So §13's 1e-9 deg round trip holds for
+  azimuths only some 1e-4 from vertical; nearer, what holds to rounding is the segment's
+  direction (cos e times the azimuth's error, ~1e-13 deg), and the direction is all the
+  analysis uses. Nothing is done about it: no better-conditioned azimuth exists.
 - *Degenerate directions.* §13.2 rejects hips closer than 0.02 m horizontally. Every
   other direction taken between landmarks needs the same 0.02 m
   (constants.LANDMARK_MIN_SEPARATION_M) or the frame is rejected naming the landmark:

@@ -542,3 +542,20 @@ def test_a_row_is_a_task_posture(row) -> None:
     )
     assert task.posture.left.lower_leg_deg == row[14]
     np.testing.assert_array_equal(L.posture_row(d), row)
+
+
+@pytest.mark.parametrize("name", ["WE2", "WE3", "WE4"])
+def test_the_analysis_of_the_derived_posture_is_the_analysis_of_the_posture(name) -> None:
+    """A worked example's posture -> its landmarks -> the derived posture: same analysis."""
+    from ssp_core import analyze
+
+    from . import support as S
+
+    task = S.WORKED_EXAMPLES[name]
+    first = analyze(Task.from_dict(task))
+    row = L.posture_row(task["posture"])
+    p = L.landmarks_of_posture(bodies(first["subject"]["stature_m"]), row[None], "+y", "mm")
+    derived = L.derive_posture(p, "+y", "mm")
+    assert derived.errors == (None,)
+    again = analyze(Task.from_dict(dict(task, posture=derived.posture(0))))
+    S.assert_close(again, first, rel=1e-9)
