@@ -126,4 +126,3 @@ LANDMARK_ANGLE_ROUNDING_DEG = 1e-9
 # leg_out_of_sagittal_plane beyond 15 deg (asin(|v_x| / |v|)).
 WARN_LANDMARK_LENGTH_MISMATCH = 0.20
 WARN_LEG_OUT_OF_SAGITTAL_DEG = 15.0
-
