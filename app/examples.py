@@ -10,6 +10,11 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+import numpy as np
+
+from ssp_core import landmarks
+from ssp_core.anthropometry import Bodies, from_percentile
+
 HANGING = {"vertical_deg": -90, "horizontal_deg": 90}
 FORWARD = {"vertical_deg": 0, "horizontal_deg": 90}
 OUT_TO_SIDE = {"vertical_deg": 0, "horizontal_deg": 0}
@@ -223,6 +228,35 @@ ANALYSIS_EXAMPLES["strength_tables"] = _example(
     "constant tables for the elbows, shoulders' flexion and the torso's extension (their "
     "entries report source 'request'; the others without a table report null).",
     WITH_STRENGTH_TABLES,
+)
+
+
+def _landmarks_of(task: dict[str, Any], up: str, units: str) -> dict[str, list[float]]:
+    """The joint centres the model itself builds for ``task``'s posture, in a lab frame,
+    rounded to 0.1 mm: what a motion-capture system would give for that posture."""
+    s = task["subject"]
+    stature, mass = from_percentile(s["sex"], np.array([float(s["percentile"])]))
+    row = landmarks.posture_row(task["posture"])[None]
+    points = landmarks.landmarks_of_posture(Bodies(stature, mass), row, up, units)[0]
+    scale = 10.0 if units == "mm" else 1e4
+    return {
+        name: [round(float(v) * scale) / scale for v in p]
+        for name, p in zip(landmarks.LANDMARKS, points, strict=True)
+    }
+
+
+BY_LANDMARKS: dict[str, Any] = {
+    "subject": API_EXAMPLE["subject"],
+    "landmarks": _landmarks_of(API_EXAMPLE, "+y", "mm"),
+    "landmark_frame": {"up": "+y", "units": "mm"},
+    "hand_loads": API_EXAMPLE["hand_loads"],
+}
+ANALYSIS_EXAMPLES["landmarks"] = _example(
+    "Joint centres instead of angles (Y up, millimetres)",
+    "The API example's posture given as the 12 joint centres a motion-capture system "
+    "reports, in a Y-up lab frame in mm. The answer adds the derived posture and the fit "
+    "of the measured link lengths (docs/model.md §13).",
+    BY_LANDMARKS,
 )
 
 BAD_ITEM = copy.deepcopy(WE1)

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PlainValidator, RootModel, create_model
 
+from ssp_core import landmarks as landmarks_mod
 from ssp_core import strength as strength_mod
 from ssp_core import summary as summary_mod
 from ssp_core.balance import STATUSES as BALANCE_STATUSES
@@ -274,6 +275,22 @@ class PostureWarning(ResponseModel):
     field: str = Field(description="JSON pointer into the task to the field concerned.")
 
 
+class FitLink(ResponseModel):
+    measured_m: float = measured("m", "The length between the landmarks.")
+    model_m: float = measured("m", "The model's length for this subject (docs/model.md §2).")
+
+
+if TYPE_CHECKING:
+    LandmarkFit = ResponseModel
+else:
+    LandmarkFit = create_model(
+        "LandmarkFit",
+        __base__=ResponseModel,
+        __doc__="Measured against model link lengths (docs/model.md §13.7).",
+        **{name: (FitLink, ...) for name in landmarks_mod.FIT_LINKS},
+    )
+
+
 class StrengthEntry(ResponseModel):
     """One joint's strength demand and the share of the population that can meet it
     (docs/model.md §15); the numbers are null where no population table applies."""
@@ -356,6 +373,16 @@ class Analysis(ResponseModel):
     strength: StrengthEntries
     summary: Summary
     warnings: list[PostureWarning]
+    posture: Posture | None = Field(
+        default=None,
+        description="Only for a task given by landmarks: the Michigan posture derived from "
+        "them (docs/model.md §13), the same shape as a task's posture.",
+    )
+    landmark_fit: LandmarkFit | None = Field(
+        default=None,
+        description="Only for a task given by landmarks: each link's length measured from "
+        "them against the model's own (the model keeps its own lengths; §13.7).",
+    )
 
 
 class PartialAnalysis(RootModel[dict[str, Any]]):

@@ -18,7 +18,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import balance as balance_mod
-from . import gcpause, linkage, maxload, statics
+from . import gcpause, linkage, maxload, results, statics
+from . import landmarks as landmarks_mod
 from . import strength as strength_mod
 from . import summary as summary_mod
 from .anthropometry import Bodies, from_percentile, population_table
@@ -43,6 +44,7 @@ _FORCED_SHARE = {"both": math.nan, "right": 1.0, "left": 0.0}
 class _Inputs(NamedTuple):
     bodies: Bodies
     posture: linkage.PostureArrays
+    posture_deg: np.ndarray  # (n, 15) the Michigan angles, in landmarks.ANGLES order
     hand_force_n: np.ndarray  # (n, 2 sides, 3)
     forced_share_right: np.ndarray  # (n,) 1 or 0 on one foot, NaN on both
     depth_m: np.ndarray
@@ -57,7 +59,7 @@ _NO_LOAD = (0.0, 0.0, 0.0)
 
 def _numbers(t: Task) -> tuple[float, ...]:
     """One task's numbers, in the columns _stack reads (the slices below)."""
-    p, loads, opts = t.posture, t.loads, t.settings
+    p, loads, opts = t.angles, t.loads, t.settings
     tr, r, l = p.trunk, p.right, p.left  # noqa: E741
     hr, hl = loads.right, loads.left
     right = _NO_LOAD if hr is None else (hr.magnitude_n, hr.vertical_deg, hr.horizontal_deg)
@@ -81,6 +83,9 @@ def _numbers(t: Task) -> tuple[float, ...]:
 _TRUNK, _LIMB_V, _LIMB_H, _LEG = slice(0, 3), slice(3, 9), slice(9, 15), slice(15, 19)
 _ANGLES = slice(0, 19)
 _LOAD_N, _CAP, _ACTION, _MAXIMUM, _SHARE = slice(19, 21), 21, 22, 23, 24
+# the 15 posture angles among them, in landmarks.ANGLES order (trunk, arm elevations,
+# arm azimuths, legs): the loads' two angles sit after each arm block
+_POSTURE_COLUMNS = np.r_[0:7, 9:13, 15:19]
 _LIMB_SIDE = np.array([RIGHT, RIGHT, LEFT, LEFT, RIGHT, RIGHT])  # loads: a from +X on both
 
 
@@ -113,6 +118,7 @@ def _stack(tasks: Sequence[Task]) -> _Inputs:
             depth[i], width[i] = trunk.depth_m, trunk.width_m
     return _Inputs(
         bodies=Bodies(stature, mass),
+        posture_deg=x[:, _POSTURE_COLUMNS],
         posture=linkage.PostureArrays(
             trunk_deg=x[:, _TRUNK],
             trunk_sin=sin[:, _TRUNK],
@@ -240,6 +246,25 @@ def balance_stage(
     )
 
 
+def _landmark_fit(tasks: Sequence[Task], stature_m: np.ndarray) -> results.LandmarkFit:
+    """The fit report (§13.7) of the tasks given by landmarks, NaN rows for the others."""
+    n, links = len(tasks), len(landmarks_mod.FIT_LINKS)
+    rows = [i for i, t in enumerate(tasks) if t.landmarks is not None]
+    measured, model = np.full((n, links), np.nan), np.full((n, links), np.nan)
+    flags = np.zeros((n, len(landmarks_mod.FIT_WARNINGS)), dtype=bool)
+    if rows:
+        points = landmarks_mod.stack([tasks[i].landmarks for i in rows])  # type: ignore[misc]
+        frames = [tasks[i].landmark_frame or landmarks_mod.LandmarkFrame() for i in rows]
+        derived = landmarks_mod.derive_posture(
+            points, [f.up for f in frames], [f.units for f in frames]
+        )
+        fit = landmarks_mod.fit_report(derived.body, stature_m[rows])
+        measured[rows], model[rows], flags[rows] = fit.measured_m, fit.model_m, fit.flags
+    from_landmarks = np.zeros(n, dtype=bool)
+    from_landmarks[rows] = True
+    return results.LandmarkFit(from_landmarks, measured, model, flags)
+
+
 def _strength_options(
     tasks: Sequence[Task],
 ) -> Sequence[strength_mod.StrengthOptions] | strength_mod.StrengthOptions:
@@ -347,6 +372,8 @@ def _analyze_chunk(tasks: Sequence[Task], hand_force_n: np.ndarray | None = None
         sagittal_warning=summary_mod.sagittal_warning_mask(
             l5.lateral_bending_moment_nm, l5.twisting_moment_nm
         ),
+        posture_deg=inp.posture_deg,
+        landmark_fit=_landmark_fit(tasks, bodies.stature_m),
     )
 
 

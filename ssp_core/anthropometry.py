@@ -43,9 +43,18 @@ _QUANTILES = {sex: _quantiles(sex) for sex in _POP["sexes"]}
 
 def from_percentile(sex: str, percentile: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
     """(stature m, mass kg) of the ``percentile`` (1-99) ``sex`` of the population table."""
-    z = ndtri(np.asarray(percentile, dtype=float) / 100.0)
+    pct = np.asarray(percentile, dtype=float)
+    z = ndtri(pct / 100.0)
     h, log_m = _QUANTILES[sex]
-    return _split_normal(*h, z), np.exp(_split_normal(*log_m, z))
+    stature, mass = _split_normal(*h, z), np.exp(_split_normal(*log_m, z))
+    # the split normal passes through the table's values; give them exactly there
+    # (exp(log(86.36)) is 86.35999999999999)
+    for p, key in ((5.0, "p5"), (50.0, "p50"), (95.0, "p95")):
+        at = pct == p
+        if at.any():
+            stature = np.where(at, _POP["sexes"][sex]["stature_m"][key], stature)
+            mass = np.where(at, _POP["sexes"][sex]["mass_kg"][key], mass)
+    return stature, mass
 
 
 class Bodies(NamedTuple):

@@ -9,6 +9,7 @@ program) are reported as null. Each batch is turned into plain Python lists once
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import typing
 from collections.abc import Sequence
@@ -16,10 +17,12 @@ from typing import Any
 
 import numpy as np
 
+from . import landmarks as landmarks_mod
 from . import maxload as maxload_mod
 from . import strength as strength_mod
 from . import summary as summary_mod
 from .balance import STATUSES as BALANCE_STATUSES
+from .data import constants as K
 from .errors import InvalidInput
 from .limits import VERDICTS
 from .linkage import JOINTS, SIDES
@@ -40,6 +43,7 @@ WARNING_CODES: tuple[str, ...] = (
     "strength_out_of_range",
     str(summary_mod.SAGITTAL_WARNING["code"]),
     str(maxload_mod.UPPER_BODY_UNCHECKED["code"]),
+    *dict.fromkeys(code for code, _, _ in landmarks_mod.FIT_WARNINGS),
 )
 
 
@@ -96,6 +100,7 @@ def l4l5_distribution(pair: tuple[L4L5Solutions, L4L5Solutions]) -> dict[str, An
 
 def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
     """Every task's analysis in the JSON shape, or its error, in order."""
+    a = denoised(a)
     pos = a.joint_position_m.tolist()
     frc, mom = a.joint_force_n.tolist(), a.joint_moment_nm.tolist()
     L = {name: getattr(a.l5s1, name).tolist() for name in L5S1_FIELDS}
@@ -118,6 +123,8 @@ def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
     flags = a.warnings.tolist()
     strengths = strength_mod.batch_json(a.strength)
     sagittal = a.sagittal_warning.tolist()
+    fit = a.landmark_fit
+    from_landmarks = fit.from_landmarks.tolist()
     out_of_range = typing.cast(list[bool], a.strength.out_of_range.any(axis=1).tolist())
 
     out: list[dict[str, Any] | InvalidInput] = []
@@ -183,7 +190,85 @@ def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
                 "warnings": _warnings(a, i, flags[i], out_of_range[i], sagittal[i]),
             }
         )
+        if from_landmarks[i]:
+            _add_landmark_parts(typing.cast(dict[str, Any], out[-1]), a, i)
     return out
+
+
+def _cut(x: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """``x`` with values below REPORT_ZERO_RELATIVE of ``scale`` (n,) set to 0 (and -0 to 0)."""
+    s = (K.REPORT_ZERO_RELATIVE * scale).reshape(-1, *([1] * (x.ndim - 1)))
+    out: np.ndarray = np.where(np.abs(x) < s, 0.0, x)
+    return out
+
+
+def _cut_fields(t: Any, names: Sequence[str], scale: np.ndarray) -> Any:
+    return t._replace(**{k: _cut(getattr(t, k), scale) for k in names})
+
+
+def denoised(a: Analyses) -> Analyses:
+    """``a`` with round-off reported as 0: each value below REPORT_ZERO_RELATIVE of its
+    scale (forces: body weight; moments: body weight x stature; lengths: stature)."""
+    H = a.stature_m
+    F = a.mass_kg * K.G_M_PER_S2
+    M = F * H
+    l4 = a.l4l5
+    solution_fields = ("compression_n", "shear_anterior_n", "shear_lateral_n", "muscles_n")
+    solutions = {
+        name: dataclasses.replace(
+            getattr(l4, name),
+            **{k: _cut(getattr(getattr(l4, name), k), F) for k in solution_fields},
+        )
+        for name in ("min_intensity", "min_compression")
+    }
+    g, b = a.ground, a.balance
+    Hs = H.tolist()
+    return dataclasses.replace(
+        a,
+        joint_position_m=_cut(a.joint_position_m, H),
+        joint_force_n=_cut(a.joint_force_n, F),
+        joint_moment_nm=_cut(a.joint_moment_nm, M),
+        l5s1=_cut_fields(_cut_fields(a.l5s1, _L5S1_FORCES, F), _L5S1_MOMENTS, M)._replace(
+            abdominal_pressure_pa=_cut(a.l5s1.abdominal_pressure_pa, F)
+        ),
+        l4l5=dataclasses.replace(
+            l4,
+            **solutions,
+            load_force_local_n=_cut(l4.load_force_local_n, F),
+            load_moment_local_nm=_cut(l4.load_moment_local_nm, M),
+        ),
+        ground=dataclasses.replace(
+            g,
+            reaction_n=_cut(g.reaction_n, F),
+            free_moment_nm=_cut(g.free_moment_nm, M),
+            foot_point_m=_cut(g.foot_point_m, H),
+        ),
+        balance=dataclasses.replace(
+            b,
+            center_of_pressure_m=_cut(b.center_of_pressure_m, H),
+            center_of_gravity_m=_cut(b.center_of_gravity_m, H),
+            margin_m=_cut(b.margin_m, H),
+            friction_required=_cut(b.friction_required, np.ones_like(H)),
+            support_polygon_m=tuple(
+                _cut(p, np.array([h])[None]) for p, h in zip(b.support_polygon_m, Hs, strict=True)
+            ),
+            stability_region_m=tuple(
+                _cut(p, np.array([h])[None]) for p, h in zip(b.stability_region_m, Hs, strict=True)
+            ),
+        ),
+        strength=a.strength._replace(demand_nm=_cut(a.strength.demand_nm, M)),
+    )
+
+
+_L5S1_FORCES = (
+    "compression_n",
+    "shear_anterior_n",
+    "shear_lateral_n",
+    "erector_force_n",
+    "rectus_force_n",
+    "abdominal_force_n",
+)
+_L5S1_MOMENTS = ("extension_moment_nm", "lateral_bending_moment_nm", "twisting_moment_nm")
 
 
 def _warnings(
@@ -195,6 +280,24 @@ def _warnings(
     if sagittal:
         out.append(dict(summary_mod.SAGITTAL_WARNING))
     return out
+
+
+def _add_landmark_parts(item: dict[str, Any], a: Analyses, i: int) -> None:
+    """A task given by landmarks also reports its derived posture and the fit (§13)."""
+    fit = a.landmark_fit
+    item["posture"] = landmarks_mod.posture_dict(a.posture_deg[i])
+    item["landmark_fit"] = {
+        link: {"measured_m": m, "model_m": model}
+        for link, m, model in zip(
+            landmarks_mod.FIT_LINKS,
+            fit.measured_m[i].tolist(),
+            fit.model_m[i].tolist(),
+            strict=True,
+        )
+    }
+    item["warnings"] += [
+        dict(landmarks_mod.FIT_WARNING_ITEMS[k]) for k in np.flatnonzero(fit.flags[i])
+    ]
 
 
 def max_load(r: Any) -> dict[str, Any]:

@@ -71,10 +71,9 @@ from . import linkage
 from .anthropometry import DIMS, LINKS, Bodies, from_percentile
 from .data import constants as K
 from .errors import InvalidInput
-from .posture import LEFT, RIGHT, leg_direction, limb_direction
+from .posture import LEFT, RIGHT, SIDES, leg_direction, limb_direction
 from .vec import cross, dot, norm
 
-SIDES = ("right", "left")
 _SIDE_JOINTS = ("hand", "elbow", "shoulder", "hip", "knee", "ankle")
 
 #: the 12 joint centres, in the order of the second axis of a landmark array

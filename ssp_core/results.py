@@ -75,6 +75,18 @@ class Balance:
 
 
 @dataclass(frozen=True, slots=True)
+class LandmarkFit:
+    """How the landmarks of the tasks given by them fit the model (docs/model.md §13.7):
+    ``measured_m`` / ``model_m`` (n, links of landmarks.FIT_LINKS), NaN where the task
+    gave posture angles; ``flags`` (n, len(landmarks.FIT_WARNINGS)) the warnings."""
+
+    from_landmarks: np.ndarray  # (n,) bool
+    measured_m: np.ndarray
+    model_m: np.ndarray
+    flags: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
 class Analyses:
     """The analysis of a batch of tasks. ``joint_*`` are (n, joints, 3) in the order of
     ``linkage.JOINTS``; ``warnings`` is (n, len(posture.WARNINGS)) bool."""
@@ -101,6 +113,8 @@ class Analyses:
     strength: Strength  # docs/model.md §15, (n, entries) per field
     summary: Summary  # docs/model.md §16
     sagittal_warning: np.ndarray  # (n,) bool: the sagittal_back_model warning (§16)
+    posture_deg: np.ndarray  # (n, 15) the Michigan angles used, landmarks.ANGLES order
+    landmark_fit: LandmarkFit
 
     def __len__(self) -> int:
         return len(self.ok)

@@ -14,10 +14,19 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    PrivateAttr,
+    Tag,
+    model_validator,
+)
 from pydantic_core import PydanticCustomError
 
 from .data import constants as K
+from .landmarks import LandmarkFrame, Landmarks, derive_posture
 from .strength import StrengthOptions
 from .summary import CRITERIA
 from .validation import fmt as _fmt
@@ -284,12 +293,90 @@ class Options(RequestModel):
 
 
 class Task(RequestModel):
-    """One task: a subject in a posture holding loads. `POST /v1/analyses`."""
+    """One task: a subject in a posture holding loads. `POST /v1/analyses`.
+
+    The posture is given either as Michigan angles (`posture`) or as joint centres
+    (`landmarks`, with an optional `landmark_frame`), exactly one of them.
+    """
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "oneOf": [
+                {
+                    "required": ["posture"],
+                    "properties": {
+                        "posture": {"not": {"type": "null"}},
+                        "landmarks": {"type": "null"},
+                        "landmark_frame": {"type": "null"},
+                    },
+                },
+                {
+                    "required": ["landmarks"],
+                    "properties": {
+                        "landmarks": {"not": {"type": "null"}},
+                        "posture": {"type": "null"},
+                    },
+                },
+            ],
+        }
+    )
 
     subject: Subject
-    posture: Posture
+    posture: Posture | None = Field(
+        default=None,
+        description="Michigan posture angles (docs/model.md §3); give this or landmarks.",
+    )
+    landmarks: Landmarks | None = Field(
+        default=None,
+        description="The 12 joint centres instead of posture angles (docs/model.md §13), "
+        "as motion capture or a pose estimator gives them; the analysis then reports the "
+        "derived posture and how the measured link lengths fit the model's.",
+    )
+    landmark_frame: LandmarkFrame | None = Field(
+        default=None,
+        description="The lab frame of landmarks (up axis, units); absent: Z up, metres.",
+    )
     hand_loads: HandLoads | None = Field(default=None, description="Absent = no hand loads.")
     options: Options | None = Field(default=None, description="Absent = every default.")
+    _derived: Posture | None = PrivateAttr(default=None)
+
+    @model_validator(mode="after")
+    def _one_posture(self) -> Task:
+        accepted = "posture (Michigan angles) or landmarks (12 joint centres), one of them"
+        if self.posture is not None and self.landmarks is not None:
+            raise PydanticCustomError(
+                "posture_form",
+                "give either posture or landmarks, not both",
+                {"field": "landmarks", "accepted": accepted},
+            )
+        if self.landmarks is None:
+            if self.posture is None:
+                raise PydanticCustomError(
+                    "posture_form", "is required", {"field": "posture", "accepted": accepted}
+                )
+            if self.landmark_frame is not None:
+                raise PydanticCustomError(
+                    "posture_form",
+                    "is only for landmarks",
+                    {"field": "landmark_frame", "accepted": "no landmark_frame with posture"},
+                )
+            return self
+        frame = self.landmark_frame or _LAB
+        derived = derive_posture(self.landmarks.array()[None], frame.up, frame.units)
+        error = derived.errors[0]
+        if error is not None:
+            raise PydanticCustomError(
+                "landmarks", error.message, {"pointer": error.pointer, "accepted": error.accepted}
+            )
+        self._derived = Posture.model_validate(derived.posture(0))
+        return self
+
+    @property
+    def angles(self) -> Posture:
+        """The Michigan posture: as given, or derived from the landmarks (§13)."""
+        posture = self.posture if self._derived is None else self._derived
+        assert posture is not None  # the validator requires one of them
+        return posture
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | Task) -> Task:
@@ -308,6 +395,7 @@ class Task(RequestModel):
         return self.options if self.options is not None else _DEFAULTS
 
 
+_LAB = LandmarkFrame()
 _NO_LOADS = HandLoads()
 _DEFAULTS = Options()
 

@@ -281,6 +281,11 @@ def pydantic_errors(
         elif "field" in ctx:
             tokens.append(ctx["field"])
             accepted = ctx.get("accepted", "see the schema")
+        elif "pointer" in ctx:  # a pointer below the located object (several tokens)
+            tokens += [
+                t.replace("~1", "/").replace("~0", "~") for t in ctx["pointer"][1:].split("/")
+            ]
+            accepted = ctx.get("accepted", "see the schema")
         else:
             accepted = ctx.get("accepted") or describe(at.tp, at.name, at.field)
         message = _message(etype, err)

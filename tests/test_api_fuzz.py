@@ -168,7 +168,11 @@ def valid_tasks_are_analysed(ctx, response, case) -> bool | None:
         return True
     assert response.status_code == 422, (response.status_code, response.text[:500])
     named = {(pointer.removeprefix("/task"), kind) for pointer, kind in _problem_pointers(response)}
-    assert named and named <= CROSS_FIELD_RULES, named
+    assert named
+    # joint centres the schema allows can still be degenerate or give an angle out of its
+    # range (docs/model.md §13): then the landmark is named
+    named = {(p, k) for p, k in named if not (p.startswith("/landmarks/") and "validation" in k)}
+    assert named <= CROSS_FIELD_RULES, named
     return True
 
 
