@@ -10,8 +10,11 @@ from typing import Any
 
 from hypothesis import strategies as st
 
+import ssp_core
+
+from .worked_examples import STATIC
+
 HANG = ((-90.0, 90.0), (-90.0, 90.0))
-FORWARD = ((0.0, 90.0), (0.0, 90.0))
 
 
 def segment(e: float, a: float) -> dict[str, float]:
@@ -65,30 +68,43 @@ def task(
     return d
 
 
-# The worked examples of MODEL.md §11, as the spec describes their inputs.
+# The static worked examples' tasks (docs/model.md §11), from the one copy of the examples.
 WORKED_EXAMPLES: dict[str, dict[str, Any]] = {
-    "WE1": task("male", 50, 90),
-    "WE2": task("female", 50, 30, right_load=load(98.1), left_load=load(98.1)),
-    "WE3": task("male", 95, 70, 10, 20, right_arm=FORWARD, legs=(100, 80), right_load=load(50)),
-    "WE4": task(
-        "female",
-        5,
-        90,
-        right_arm=FORWARD,
-        left_arm=FORWARD,
-        right_load=load(100, 0, -90),
-        left_load=load(100, 0, -90),
-    ),
-    "WE5": task(
-        "male",
-        50,
-        90,
-        right_arm=((0, 0), (0, 0)),
-        right_load=load(100, 0, 90),
-        options={"support": "right"},
-    ),
-    "WE6": task("female", 25, 60),
+    name: copy.deepcopy(example["task"]) for name, example in STATIC.items()
 }
+
+
+# --- the model's answers as JSON -------------------------------------------------------------
+# The one place that turns a request into the answer the tests compare; when the pipeline's
+# entry points change, these change and the tests stay as they are.
+def analysis_json(task: dict[str, Any]) -> dict[str, Any]:
+    """The analysis of one task (the JSON dict of the HTTP API) as the API's JSON dict."""
+    return ssp_core.analyze(ssp_core.Task.from_dict(task))
+
+
+def has_max_load() -> bool:
+    """Whether the maximum-load search (docs/model.md §17) is built."""
+    return hasattr(ssp_core, "max_load")
+
+
+def max_load_json(task: dict[str, Any], criteria: list[str]) -> dict[str, Any]:
+    """The maximum acceptable hand load (docs/model.md §17) as the JSON of
+    ``POST /v1/analyses:max-load``: {max_total_n, hands, binding, evaluations, analysis}."""
+    search = ssp_core.max_load  # type: ignore[attr-defined]
+    result: dict[str, Any] = search(ssp_core.Task.from_dict(task), criteria=criteria)
+    return result
+
+
+def has_motions() -> bool:
+    """Whether motion analysis (docs/model.md §14) is built."""
+    return hasattr(ssp_core, "analyze_motion")
+
+
+def motion_json(motion: dict[str, Any]) -> dict[str, Any]:
+    """A motion's analysis (docs/model.md §14) as the JSON of ``POST /v1/motions``."""
+    analyze_motion = ssp_core.analyze_motion  # type: ignore[attr-defined]
+    result: dict[str, Any] = analyze_motion(motion)
+    return result
 
 
 def wrap_deg(a: float) -> float:
@@ -98,7 +114,7 @@ def wrap_deg(a: float) -> float:
 
 
 def mirror_task(d: dict[str, Any]) -> dict[str, Any]:
-    """MODEL.md §12's mirror: swap sides, negate bend and rotation, hand load a -> 180 - a."""
+    """docs/model.md §12's mirror: swap sides, negate bend and rotation, hand load a -> 180 - a."""
     m = copy.deepcopy(d)
     p = m["posture"]
     p["right"], p["left"] = p["left"], p["right"]
