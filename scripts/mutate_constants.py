@@ -37,7 +37,7 @@ FACTOR = 1.0005
 TESTS = ("tests/test_worked_examples.py", "tests/test_model_constants.py")
 COPIED = ("ssp_core", "app", "tests", "pyproject.toml")
 
-# constants.py names that bound the input (MODEL.md-style "hard limits" of a request):
+# constants.py names that bound the input (the "hard limits" of a request, docs/model.md §3):
 # a request inside them is computed the same whatever they are.
 VALIDATION_BOUNDS = {
     "PERCENTILE_RANGE": "validation bound of subject.percentile (§2)",
@@ -58,6 +58,20 @@ VALIDATION_BOUNDS = {
     "L4L5_FORCE_LIMIT_N": "validation bound of POST /v1/lowback/l4l5's load",
     "L4L5_MOMENT_LIMIT_NM": "validation bound of POST /v1/lowback/l4l5's load",
     "CUSTOM_LIMIT_MAX_N": "validation bound of custom options.limits (§8)",
+}
+
+# Constants that no test can catch at 0.05 %, and why (shown beside NOT CAUGHT).
+UNCATCHABLE = {
+    "DEG": "referenced nowhere in ssp_core, app or bench (angles go through numpy's "
+    "radians/degrees): dead, can go",
+    "DOUBLE_LP_SLACK": "moves the double LP's bound sigma* + 1e-6 max(sigma*, 1) by 5e-10 "
+    "relative: far under the solvers' own tolerance (1e-8)",
+    "UNIQUENESS_SLACK": "moves the uniqueness band C* + 1e-6 max(|C*|, BW) by 5e-10 BW "
+    "(under 1 uN): far under the solvers' own tolerance",
+    "STANDALONE_BODY_WEIGHT_N": "only the stand-alone L4/L5 endpoint's uniqueness band "
+    "(1e-6 x 1000 N = 1 mN) reads it; 0.05 % of that is 0.5 uN",
+    "ZERO_FORCE_N": "a muscle force is reported as 0 under 1e-9 N: only a force between "
+    "1e-9 and 1.0005e-9 N would show the change",
 }
 
 
@@ -229,7 +243,9 @@ def main() -> int:
             m.apply(copy)
             code, detail = run_tests(copy, tests)
             if code == 0:
-                caught = "**NOT CAUGHT**"
+                name = m.label.split(" ", 1)[0]
+                why = UNCATCHABLE.get(name)
+                caught = "**NOT CAUGHT**" + (f": {why}" if why else "")
             elif code == 1:
                 caught = f"`{detail}`"
             else:  # the copy did not even run its tests
@@ -241,15 +257,22 @@ def main() -> int:
 
     report = table(rows)
     print(report)
-    missed = sum(r[2] == "**NOT CAUGHT**" for r in rows)
+    missed = sum(r[2].startswith("**NOT CAUGHT**") for r in rows)
     print(f"\n{len(rows)} mutated, {len(rows) - missed} caught, {missed} not caught")
     if args.write:
         skip_lines = "\n".join(f"| `{s.label}` | `{s.file}` | {s.reason} |" for s in skipped)
         args.write.write_text(
             "# Mutation check of the model's constants\n\n"
-            f"Each number below multiplied by {FACTOR} alone, then `pytest "
-            f"{' '.join(tests)} -x -q` run against that copy "
-            "(`scripts/mutate_constants.py`). The first failing test is listed.\n\n"
+            f"Each number of `ssp_core/data/constants.py` and `ssp_core/data/*.json` multiplied "
+            f"by {FACTOR} alone in a copy of the project, then `pytest {' '.join(tests)} -x -q` "
+            "run against that copy (`scripts/mutate_constants.py --write docs/mutation.md`). "
+            "The first failing test is listed. A constant caught in "
+            "`tests/test_worked_examples.py` changes a value of a worked example by more "
+            "than 1e-5; one caught only in `tests/test_model_constants.py` reaches no worked "
+            "example (a threshold no example comes near, a clamp none reaches, a population "
+            "value of percentiles none uses, a muscle parameter whose effect the examples' "
+            "symmetric postures cancel), so it is checked there by its effect, computed from "
+            "docs/model.md.\n\n"
             f"{report}\n\n{len(rows)} mutated, {len(rows) - missed} caught, "
             f"{missed} not caught.\n\n## Not mutated\n\n"
             "| constant | file | why |\n|---|---|---|\n"
