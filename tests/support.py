@@ -12,8 +12,9 @@ from hypothesis import strategies as st
 
 import ssp_core
 
+from .worked_examples import STATIC
+
 HANG = ((-90.0, 90.0), (-90.0, 90.0))
-FORWARD = ((0.0, 90.0), (0.0, 90.0))
 
 
 def segment(e: float, a: float) -> dict[str, float]:
@@ -67,30 +68,33 @@ def task(
     return d
 
 
-# The worked examples of docs/model.md §11, as the spec describes their inputs.
+# The static worked examples' tasks (docs/model.md §11), from the one copy of the examples.
 WORKED_EXAMPLES: dict[str, dict[str, Any]] = {
-    "WE1": task("male", 50, 90),
-    "WE2": task("female", 50, 30, right_load=load(98.1), left_load=load(98.1)),
-    "WE3": task("male", 95, 70, 10, 20, right_arm=FORWARD, legs=(100, 80), right_load=load(50)),
-    "WE4": task(
-        "female",
-        5,
-        90,
-        right_arm=FORWARD,
-        left_arm=FORWARD,
-        right_load=load(100, 0, -90),
-        left_load=load(100, 0, -90),
-    ),
-    "WE5": task(
-        "male",
-        50,
-        90,
-        right_arm=((0, 0), (0, 0)),
-        right_load=load(100, 0, 90),
-        options={"support": "right"},
-    ),
-    "WE6": task("female", 25, 60),
+    name: copy.deepcopy(example["task"]) for name, example in STATIC.items()
 }
+
+
+# --- the model's answers as JSON -------------------------------------------------------------
+# The one place that turns a request into the answer the tests compare; when the pipeline's
+# entry points change, these change and the tests stay as they are.
+
+
+def max_load_json(task: dict[str, Any], criteria: list[str]) -> dict[str, Any]:
+    """The maximum acceptable hand load (docs/model.md §17) as the JSON of
+    ``POST /v1/analyses:max-load``: {max_total_n, hands, binding, evaluations, analysis}."""
+    return ssp_core.encode.max_load(ssp_core.max_load(task, criteria))
+
+
+def has_motions() -> bool:
+    """Whether motion analysis (docs/model.md §14) is built."""
+    return hasattr(ssp_core, "analyze_motion")
+
+
+def motion_json(motion: dict[str, Any]) -> dict[str, Any]:
+    """A motion's analysis (docs/model.md §14) as the JSON of ``POST /v1/motions``."""
+    analyze_motion = ssp_core.analyze_motion  # type: ignore[attr-defined]
+    result: dict[str, Any] = analyze_motion(motion)
+    return result
 
 
 def wrap_deg(a: float) -> float:
