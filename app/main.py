@@ -23,7 +23,7 @@ from .middleware import (
     MetricsMiddleware,
     ProblemCORSMiddleware,
 )
-from .routes import analyses, health, lowback, reference
+from .routes import analyses, figures, health, lowback, reference, ui
 from .routing import JSONResponse
 from .security import HEADER, ApiKeyGuard, KeyRing, require_api_key
 from .settings import Settings
@@ -122,8 +122,10 @@ def create_app(
     app.include_router(analyses.router, dependencies=guarded)
     app.include_router(lowback.router, dependencies=guarded)
     app.include_router(reference.router, dependencies=guarded)
+    app.include_router(figures.router, dependencies=guarded)
     app.include_router(health.router)
     docs.install(app)
+    ui.install(app)
     app.openapi = lambda: openapi.build(app)  # type: ignore[method-assign]
 
     # Middleware, innermost first (each add wraps the ones before): the body limits, then

@@ -46,7 +46,7 @@ class QueryTooLong(ProblemError):
 # unread instead of costing the event loop seconds of validation errors. The batch
 # endpoint keeps the service's whole limit (max_body_bytes).
 TASK_MAX_BODY_BYTES = 64 * 1024
-SINGLE_TASK_PATHS = ("/v1/analyses", "/v1/lowback/l4l5")
+SINGLE_TASK_PATHS = ("/v1/analyses", "/v1/lowback/l4l5", "/v1/figures/posture")
 # The longest query any operation needs is `fields` naming every path of an analysis,
 # about 5 KiB URL-encoded; a longer one is refused before it is parsed (a long list of
 # bad paths would otherwise be answered by an as long list of errors).

@@ -58,6 +58,7 @@ field by JSON pointer into the request body and what it accepts.
 TAGS = [
     {"name": "analyses", "description": "Static strength analysis of tasks."},
     {"name": "low back", "description": "The L4/L5 muscle model on its own."},
+    {"name": "figures", "description": "Analyses drawn as SVG figures."},
     {"name": "reference", "description": "The tables the model uses."},
     {"name": "operations", "description": "Health and metrics."},
 ]

@@ -1,0 +1,74 @@
+"""POST /v1/figures/posture: the analysis of a task drawn as an SVG figure."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Body, Request, Response
+
+import ssp_core
+
+from .. import schemas
+from ..compute import run_core
+from ..examples import ANALYSIS_EXAMPLES
+from ..figures import SVG_MEDIA_TYPE, posture_svg
+from ..metrics import Metrics
+from ..openapi import problem_responses
+from ..routing import Route
+from .analyses import core_task
+
+router = APIRouter(prefix="/v1", tags=["figures"], route_class=Route)
+
+PATH = "/v1/figures/posture"
+SVG_EXAMPLE = (
+    '<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 944 713" role="img" '
+    'aria-labelledby="figure-title figure-desc">'
+    '<title id="figure-title">Posture analysis: male, P50, 1.76 m, 86.4 kg</title>'
+    '<desc id="figure-desc">L5/S1 compression 3919 N (above action limit). …</desc>'
+    '<g id="view-side" class="view">…</g><g id="view-front" class="view">…</g>'
+    '<g id="view-top" class="view">…</g><g id="gauges"><g id="gauge-l5s1" class="gauge">…</g>'
+    '<g id="gauge-l4l5" class="gauge">…</g></g>…</svg>'
+)
+
+
+def analyze_and_draw(task: ssp_core.Task, body: dict[str, Any]) -> str:
+    """The figure of one task (runs in the core's thread: analysis and drawing both)."""
+    return posture_svg(body, ssp_core.analyze(task))
+
+
+@router.post(
+    "/figures/posture",
+    summary="Draw one task's analysis as an SVG figure",
+    response_class=Response,
+    response_description="The figure: `image/svg+xml`.",
+    responses={
+        200: {
+            "description": (
+                "An SVG document: the link model seen from the right side, the front and "
+                "above at one scale (joints, segments, the hand loads and ground reactions "
+                "as arrows), the support polygon, stability region, centre of pressure and "
+                "centre of gravity, and the L5/S1 and L4/L5 compressions against the "
+                "action and maximum limits. Text is real SVG text; groups have ids "
+                "(`view-side`, `view-front`, `view-top`, `gauge-l5s1`, `gauge-l4l5`, "
+                "`balance-detail`, `status`)."
+            ),
+            "content": {SVG_MEDIA_TYPE: {"schema": {"type": "string"}, "example": SVG_EXAMPLE}},
+        },
+        **problem_responses(400, 401, 413, 415, 422, 503, path=PATH),
+    },
+)
+async def posture_figure(
+    request: Request,
+    task: Annotated[schemas.Task, Body(openapi_examples=ANALYSIS_EXAMPLES)],
+) -> Response:
+    """The same task as `POST /v1/analyses` takes (and the same problems for a bad one),
+    answered as a figure instead of JSON."""
+    body = task.model_dump(exclude_none=True)
+    metrics: Metrics = request.app.state.metrics
+    try:
+        svg = await run_core(request, analyze_and_draw, core_task(body), body)
+    except ssp_core.InvalidInput:
+        metrics.count_analyses(ok=0, invalid=1)
+        raise
+    metrics.count_analyses(ok=1, invalid=0)
+    return Response(svg, media_type=SVG_MEDIA_TYPE)

@@ -1,0 +1,380 @@
+"""The SVG figures: well-formed, complete, inside their canvas, escaped, and served."""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+import xml.etree.ElementTree as ET
+from typing import Any
+
+import pytest
+
+import ssp_core
+from app.examples import ANALYSIS_EXAMPLES, API_EXAMPLE
+from app.figures import SVG_MEDIA_TYPE, load_vector_n, motion_svg, nice_ticks, posture_svg
+
+SVG = "{http://www.w3.org/2000/svg}"
+DRAWABLE = [
+    name for name, ex in ANALYSIS_EXAMPLES.items() if ex.get("x-expected-status", 200) == 200
+]
+
+
+def parse(svg: str) -> ET.Element:
+    root = ET.fromstring(svg)
+    assert root.tag == f"{SVG}svg"
+    return root
+
+
+def by_id(root: ET.Element, ident: str) -> ET.Element:
+    found = [e for e in root.iter() if e.get("id") == ident]
+    assert len(found) == 1, ident
+    return found[0]
+
+
+def with_class(root: ET.Element, cls: str) -> list[ET.Element]:
+    return [e for e in root.iter() if cls in (e.get("class") or "").split()]
+
+
+def drawn_points(root: ET.Element) -> list[tuple[str, float, float]]:
+    """Every point a line, circle (its extent), polygon, polyline, rect or text puts on the page."""
+    points: list[tuple[str, float, float]] = []
+    for e in root.iter():
+        tag = e.tag.removeprefix(SVG)
+        if tag == "line":
+            points += [(tag, float(e.get("x1")), float(e.get("y1")))]
+            points += [(tag, float(e.get("x2")), float(e.get("y2")))]
+        elif tag == "circle":
+            cx, cy, r = (float(e.get(k)) for k in ("cx", "cy", "r"))
+            points += [(tag, cx - r, cy - r), (tag, cx + r, cy + r)]
+        elif tag in ("polygon", "polyline"):
+            for pair in e.get("points").split():
+                x, y = pair.split(",")
+                points.append((tag, float(x), float(y)))
+        elif tag == "rect":
+            x, y, w, h = (float(e.get(k)) for k in ("x", "y", "width", "height"))
+            points += [(tag, x, y), (tag, x + w, y + h)]
+        elif tag == "text":
+            points.append((tag, float(e.get("x")), float(e.get("y"))))
+    return points
+
+
+def assert_inside_viewbox(root: ET.Element) -> None:
+    x0, y0, w, h = (float(v) for v in root.get("viewBox").split())
+    points = drawn_points(root)
+    assert len(points) > 50
+    outside = [p for p in points if not (x0 <= p[1] <= x0 + w and y0 <= p[2] <= y0 + h)]
+    assert not outside, outside[:5]
+    assert all(math.isfinite(x) and math.isfinite(y) for _, x, y in points)
+
+
+def analysed(task: dict[str, Any]) -> dict[str, Any]:
+    return ssp_core.analyze(ssp_core.Task.from_dict(task))
+
+
+@pytest.fixture(scope="module", params=DRAWABLE)
+def example(request) -> tuple[dict[str, Any], dict[str, Any], ET.Element]:
+    task = ANALYSIS_EXAMPLES[request.param]["value"]
+    analysis = analysed(task)
+    return task, analysis, parse(posture_svg(task, analysis))
+
+
+def test_every_example_is_drawn_with_its_parts(example):
+    task, analysis, root = example
+    assert root.find(f"{SVG}title").text.startswith("Posture analysis")
+    assert "L5/S1 compression" in root.find(f"{SVG}desc").text
+    assert set(root.get("aria-labelledby").split()) == {"figure-title", "figure-desc"}
+    for ident in (
+        "view-side",
+        "view-front",
+        "view-top",
+        "gauge-l5s1",
+        "gauge-l4l5",
+        "status",
+        "balance-detail",
+        "legend",
+    ):
+        by_id(root, ident)
+    for ident in ("view-side", "view-front", "view-top"):
+        view = by_id(root, ident)
+        joints = {c.get("data-joint") for c in view.iter(f"{SVG}circle") if c.get("data-joint")}
+        assert joints == set(analysis["joints"])
+        assert len(with_class(view, "segment")) == 13
+        loaded = [h for h in ("right", "left") if (task.get("hand_loads") or {}).get(h)]
+        hands = sorted(e.get("data-hand") for e in with_class(view, "hand-load"))
+        assert hands == sorted(loaded)
+        feet = [f for f, v in analysis["ground"]["feet"].items() if v["force_n"][2] > 0]
+        assert sorted(e.get("data-foot") for e in with_class(view, "ground-reaction")) == sorted(
+            feet
+        )
+    top = by_id(root, "view-top")
+    for cls in ("support-polygon", "stability-region", "cop", "cog"):
+        assert len(with_class(top, cls)) == 1, cls
+        assert len(with_class(by_id(root, "balance-detail"), cls)) == 1, cls
+
+
+def test_every_example_stays_inside_its_viewbox(example):
+    assert_inside_viewbox(example[2])
+
+
+def test_gauges_show_the_rounded_compressions_and_both_limits(example):
+    _, analysis, root = example
+    low_back, limits = analysis["low_back"], analysis["limits"]
+    expected = {
+        "gauge-l5s1": (low_back["l5s1"]["compression_n"], low_back["l5s1"]["verdict"]),
+        "gauge-l4l5": (
+            low_back["l4l5"]["min_intensity"]["compression_n"],
+            low_back["l4l5"]["verdict"],
+        ),
+    }
+    for ident, (compression_n, verdict) in expected.items():
+        gauge = by_id(root, ident)
+        (value,) = with_class(gauge, "gauge-value")
+        assert value.text == f"{round(compression_n)} N"
+        (shown,) = with_class(gauge, "gauge-verdict")
+        assert shown.text == verdict.replace("_", " ")
+        labels = [e.text for e in with_class(gauge, "limit-label")]
+        assert labels == [
+            f"action {round(limits['action_n'])} N",
+            f"maximum {round(limits['maximum_n'])} N",
+        ]
+        # the bar ends where the value lies on the gauge's scale, the limits in order
+        (bar,) = with_class(gauge, "gauge-bar")
+        (action,) = [e for e in with_class(gauge, "limit-action") if e.tag == f"{SVG}line"]
+        (maximum,) = [e for e in with_class(gauge, "limit-maximum") if e.tag == f"{SVG}line"]
+        end = float(bar.get("x")) + float(bar.get("width"))
+        assert float(action.get("x1")) < float(maximum.get("x1"))
+        assert (end > float(action.get("x1"))) == (compression_n > limits["action_n"])
+
+
+def test_views_share_one_scale():
+    """The upper arm has one length: the same in px wherever it lies in its view's plane."""
+    task = copy.deepcopy(API_EXAMPLE)
+    task["posture"]["right"]["upper_arm"] = {"vertical_deg": 0, "horizontal_deg": 90}
+    analysis = analysed(task)
+    root = parse(posture_svg(task, analysis))
+    joints = analysis["joints"]
+    length_m = math.dist(
+        joints["right_shoulder"]["position_m"], joints["right_elbow"]["position_m"]
+    )
+
+    def drawn(view: str) -> float:
+        (seg,) = [
+            e
+            for e in with_class(by_id(root, view), "segment")
+            if e.get("data-from") == "right_elbow"
+        ]
+        return math.dist(*((float(seg.get(f"x{i}")), float(seg.get(f"y{i}"))) for i in (1, 2)))
+
+    # horizontal and forward: its full length from the side and from above
+    assert drawn("view-side") == pytest.approx(drawn("view-top"), abs=0.2)
+    assert drawn("view-side") == pytest.approx(length_m * 150.0, abs=0.2)
+    assert drawn("view-front") < 0.05 * drawn("view-side")  # along the line of sight
+
+
+def test_hand_load_arrows_point_along_the_force():
+    task = copy.deepcopy(API_EXAMPLE)
+    task["hand_loads"] = {"right": {"magnitude_n": 80, "vertical_deg": 0, "horizontal_deg": 90}}
+    assert load_vector_n(task["hand_loads"]["right"]) == pytest.approx((0, 80, 0), abs=1e-9)
+    root = parse(posture_svg(task, analysed(task)))
+    (side,) = with_class(by_id(root, "view-side"), "hand-load")
+    (line,) = side.iter(f"{SVG}line")
+    assert float(line.get("x2")) > float(line.get("x1"))  # forward is to the right from the side
+    assert float(line.get("y2")) == pytest.approx(float(line.get("y1")), abs=0.1)
+    (front,) = with_class(by_id(root, "view-front"), "hand-load")
+    assert "out-of-plane" in front.get("class")  # toward the viewer in front
+
+
+def test_figure_is_deterministic():
+    analysis = analysed(API_EXAMPLE)
+    assert posture_svg(API_EXAMPLE, analysis) == posture_svg(API_EXAMPLE, copy.deepcopy(analysis))
+
+
+def test_text_is_escaped():
+    analysis = analysed(API_EXAMPLE)
+    hostile = "<script>alert(\"x\")</script> & 'quotes'"
+    analysis["warnings"] = [{"code": "x", "message": hostile, "field": "/a&b"}]
+    analysis["summary"] = {"status": "caution", "limiting": hostile, "weakest_joint": "<b>"}
+    svg = posture_svg(API_EXAMPLE, analysis)
+    assert "<script>" not in svg
+    root = parse(svg)
+    texts = [e.text or "" for e in root.iter(f"{SVG}text")]
+    assert any(hostile in t for t in texts)  # intact once parsed
+    assert any("<b>" in t for t in texts)
+
+
+def test_summary_when_present_else_the_verdicts():
+    analysis = analysed(API_EXAMPLE)
+    (plain,) = with_class(by_id(parse(posture_svg(API_EXAMPLE, analysis)), "status"), "status-text")
+    assert "L5/S1 above action limit" in plain.text
+    assert "L4/L5 above action limit" in plain.text
+    analysis["summary"] = {
+        "status": "unacceptable",
+        "weakest_joint": "right_shoulder",
+        "weakest_percent_capable": 42.4,
+        "limiting": "compression",
+    }
+    root = parse(posture_svg(API_EXAMPLE, analysis))
+    status = by_id(root, "status")
+    assert "status-bad" in status.get("class")
+    assert [e.text for e in with_class(status, "status-text")] == ["Overall: unacceptable"]
+    (detail,) = with_class(status, "status-detail")
+    assert "right shoulder (42 % capable)" in detail.text
+
+
+def synthetic_motion(frames: int = 61, rate_hz: float = 30.0) -> dict[str, Any]:
+    """A result of the shape of POST /v1/motions: a lift whose dynamic loads exceed the
+    static ones, crossing the action limit."""
+    time_s = [i / rate_hz for i in range(frames)]
+
+    def bump(base: float, peak: float, t: float) -> float:
+        return base + (peak - base) * math.exp(-(((t - 1.0) / 0.35) ** 2))
+
+    def kind(factor: float) -> dict[str, Any]:
+        series = {
+            "l5s1_compression_n": [bump(900, 3000 * factor, t) for t in time_s],
+            "l4l5_compression_n": [bump(800, 2700 * factor, t) for t in time_s],
+            "l5s1_shear_anterior_n": [bump(100, 400 * factor, t) for t in time_s],
+            "ground_vertical_n": [bump(850, 850 + 250 * (factor - 1) * 4, t) for t in time_s],
+        }
+        peaks = {}
+        for key, values in series.items():
+            i = max(range(frames), key=values.__getitem__)
+            peaks[key] = {"value": values[i], "frame": i, "time_s": time_s[i]}
+        above = "above_action_limit" if factor > 1.1 else "below_action_limit"
+        return {
+            "series": series,
+            "peaks": peaks,
+            "time_above_action_limit_s": 0.2 if factor > 1.1 else 0.0,
+            "cumulative_l5s1_compression_ns": 2000.0 * factor,
+            "verdict": {"l5s1": above, "l4l5": "below_action_limit"},
+            "worst_balance": "acceptable",
+        }
+
+    return {
+        "frames": frames,
+        "rate_hz": rate_hz,
+        "smoothing": {"cutoff_hz": 6.0},
+        "time_s": time_s,
+        "static": kind(1.0),
+        "dynamic": kind(1.25),
+        "peak_ratio": {"l5s1_compression": 1.25, "l4l5_compression": 1.25, "ground_vertical": 1.2},
+        "warnings": [],
+    }
+
+
+def test_motion_figure():
+    motion = synthetic_motion()
+    svg = motion_svg(motion)
+    root = parse(svg)
+    assert_inside_viewbox(root)
+    chart = by_id(root, "chart-compression")
+    series = {e.get("data-series") for e in chart.iter(f"{SVG}polyline")}
+    assert series == {
+        f"{k}.{s}"
+        for k in ("static", "dynamic")
+        for s in ("l5s1_compression_n", "l4l5_compression_n")
+    }
+    for line in chart.iter(f"{SVG}polyline"):
+        assert len(line.get("points").split()) == motion["frames"]
+    labels = [e.text for e in with_class(chart, "limit-label")]
+    assert labels == ["action limit 3400 N", "maximum permissible limit 6400 N"]
+    ground = by_id(root, "chart-ground")
+    assert {e.get("data-series") for e in ground.iter(f"{SVG}polyline")} == {
+        "static.ground_vertical_n",
+        "dynamic.ground_vertical_n",
+    }
+    peak = motion["dynamic"]["peaks"]["l5s1_compression_n"]
+    assert any(
+        e.text == f"dynamic peak {round(peak['value'])} N at {peak['time_s']:.2f} s"
+        for e in with_class(chart, "peak-label")
+    )
+    (dynamic,) = with_class(by_id(root, "verdicts"), "verdict-dynamic")
+    assert dynamic.text.startswith("Dynamic: L5/S1 above action limit")
+    # the same limits as the analysis when given
+    custom = motion_svg(motion, limits={"action_n": 3000, "maximum_n": 6000})
+    assert "action limit 3000 N" in custom
+
+
+def test_nice_ticks():
+    assert nice_ticks(0, 3000) == [0, 1000, 2000, 3000]
+    assert nice_ticks(0, 2.0, 8) == [0, 0.5, 1.0, 1.5, 2.0]
+    ticks = nice_ticks(0, 7040)
+    assert ticks[0] <= 0 and ticks[-1] >= 7040
+
+
+# --- the endpoint ---------------------------------------------------------------------------
+
+
+def test_endpoint_answers_svg(client):
+    r = client.post("/v1/figures/posture", json=ANALYSIS_EXAMPLES["we2"]["value"])
+    assert r.status_code == 200
+    assert r.headers["content-type"].startswith(SVG_MEDIA_TYPE)
+    root = parse(r.text)
+    analysis = analysed(ANALYSIS_EXAMPLES["we2"]["value"])
+    (value,) = with_class(by_id(root, "gauge-l5s1"), "gauge-value")
+    assert value.text == f"{round(analysis['low_back']['l5s1']['compression_n'])} N"
+
+
+def test_endpoint_problems_are_those_of_analyses(client, problem):
+    bad = copy.deepcopy(API_EXAMPLE)
+    bad["posture"]["trunk"]["flexion_deg"] = 500
+    for body in (bad, ANALYSIS_EXAMPLES["lifted_off"]["value"]):
+        figure = client.post("/v1/figures/posture", json=body)
+        analysis = client.post("/v1/analyses", json=body)
+        got, want = problem(figure, 422), problem(analysis, 422)
+        assert got["errors"] == want["errors"]
+        assert got["instance"] == "/v1/figures/posture"
+    r = client.post(
+        "/v1/figures/posture", content=b"{", headers={"content-type": "application/json"}
+    )
+    problem(r, 400)
+    r = client.post("/v1/figures/posture", content=b"x", headers={"content-type": "text/plain"})
+    problem(r, 415)
+    big = b'{"a": "' + b"x" * (70 * 1024) + b'"}'
+    r = client.post(
+        "/v1/figures/posture", content=big, headers={"content-type": "application/json"}
+    )
+    problem(r, 413)
+
+
+def test_endpoint_needs_a_key_when_keys_are_set(make_client, problem):
+    c = make_client(api_keys=["k1"])
+    problem(c.post("/v1/figures/posture", json=API_EXAMPLE), 401)
+    r = c.post("/v1/figures/posture", json=API_EXAMPLE, headers={"X-API-Key": "k1"})
+    assert r.status_code == 200
+
+
+# --- the page -------------------------------------------------------------------------------
+
+
+def test_ui_page_and_its_assets_are_served(client):
+    page = client.get("/ui")
+    assert page.status_code == 200
+    assert page.headers["content-type"].startswith("text/html")
+    assets = re.findall(r'(?:src|href)="([^"]+)"', page.text)
+    assert {"static/ui/ui.js", "static/ui/ui.css"} <= set(assets)
+    for asset in assets:
+        assert "//" not in asset  # every asset from this service, relative to the page
+        assert client.get("/" + asset).status_code == 200, asset
+
+
+def test_ui_form_ranges_are_the_schemas(client, openapi_schema):
+    form = client.get("/ui/form.json").json()
+    fields = {f["pointer"]: f for g in form["groups"] for f in g["fields"]}
+    assert len(fields) == 1 + 3 + 2 * 6 + 2 * 3  # percentile, trunk, two sides, two hand loads
+    trunk = openapi_schema["components"]["schemas"]["Trunk"]["properties"]["flexion_deg"]
+    flexion = fields["/posture/trunk/flexion_deg"]
+    assert (flexion["minimum"], flexion["maximum"]) == (trunk["minimum"], trunk["maximum"])
+    assert flexion["unit"] == "deg"
+    assert (
+        fields["/hand_loads/left/magnitude_n"]["maximum"] == ssp_core.data.constants.HAND_LOAD_MAX_N
+    )
+    for pointer, field in fields.items():
+        assert field["minimum"] <= field["value"] <= field["maximum"], pointer
+    assert form["sex"]["options"] == ["male", "female"]
+    # the optional operations are offered exactly when the schema has them
+    assert form["endpoints"] == {
+        "max_load": "/v1/analyses:max-load" in openapi_schema["paths"],
+        "motions": "/v1/motions" in openapi_schema["paths"],
+    }
