@@ -35,7 +35,7 @@ TITLE = "ssp: 3-D static strength prediction"
 
 _PROBLEM_LIST = "\n".join(f"| `{p.uri}` | {p.status} | {p.title} |" for p in PROBLEM_TYPES)
 
-DESCRIPTION = f"""
+DESCRIPTION = """
 The University of Michigan static strength model (as in 3DSSPP): a subject, a posture
 and the loads on the hands give the joint loads, the low-back compression and shear at
 L5/S1 (Chaffin) and L4/L5 (Schultz–Andersson), the NIOSH verdicts and the balance.
@@ -46,8 +46,17 @@ L5/S1 (Chaffin) and L4/L5 (Schultz–Andersson), the NIOSH verdicts and the bala
 ankles. Each field's `x-unit` gives its unit.
 
 **Errors** are RFC 9457 problem details (`application/problem+json`): `type`, `title`,
-`status`, `detail` and `errors`, a list of `{{pointer, message, accepted}}` naming each bad
-field by JSON pointer into the request body and what it accepts.
+`status`, `detail` and `errors`, a list of `{pointer, message, accepted}` naming each bad
+field by JSON pointer into the request body and what it accepts. The problem types are
+listed with the `Problem` schema, at the end of this page.
+
+**Figures**: `POST /v1/figures/posture` draws an analysis as SVG; `/ui` is a page for
+trying postures and loads with sliders.
+"""
+
+# The problem types, with the Problem schema (at the end of Swagger's page): in the API's
+# description they filled the first screen and pushed the operations below the fold.
+PROBLEM_TYPES_TABLE = f"""
 
 | type | status | title |
 |---|---|---|
@@ -151,7 +160,8 @@ def operation_id(route: APIRoute) -> str:
 
 
 def build(app: FastAPI) -> dict[str, Any]:
-    """The schema as served at /openapi.json."""
+    """The schema as served at /openapi.json; the API key is declared only where the
+    service has keys (``SSP_API_KEYS``), so that an open service shows no *Authorize*."""
     if app.openapi_schema is None:
         schema = get_openapi(
             title=app.title,
@@ -166,7 +176,7 @@ def build(app: FastAPI) -> dict[str, Any]:
                     content = response.get("content", {})
                     if code[:1] in ("4", "5") and "application/json" in content:
                         content[PROBLEM_MEDIA_TYPE] = content.pop("application/json")
-        refine(schema)
+        refine(schema, keyed=bool(getattr(app.state, "api_keys", None)))
         app.openapi_schema = schema
     return app.openapi_schema
 
@@ -199,17 +209,32 @@ SUBJECT_FORMS = [
 ]
 
 
-def _security_is_optional(schema: dict[str, Any]) -> None:
-    """The API key: declared on every /v1 operation, and optional (``{}``), because it is
-    required only where the service has keys configured; Swagger's Authorize sends it."""
-    assert SCHEME in schema["components"]["securitySchemes"]
+def _security(schema: dict[str, Any], keyed: bool) -> None:
+    """The API key, as the routers' dependency declares it on every /v1 operation: kept
+    (and required) where the service has keys, so that Swagger's *Authorize* sends it;
+    removed where it has none, where Swagger would otherwise show an *Authorize* button
+    and padlocks for a key that nothing asks for. Each /v1 operation documents its 401
+    either way."""
+    schemes = schema["components"]["securitySchemes"]
+    assert SCHEME in schemes
     for path, path_item in schema["paths"].items():
         for operation in path_item.values():
             if path.startswith("/v1/"):
                 assert operation.get("security") == [{SCHEME: []}], path
-                operation["security"] = [{SCHEME: []}, {}]
+                if not keyed:
+                    del operation["security"]
             else:
                 assert "security" not in operation, path
+    if not keyed:
+        del schemes[SCHEME]
+        if not schemes:
+            del schema["components"]["securitySchemes"]
+
+
+def _problem_types(schema: dict[str, Any]) -> None:
+    """The table of problem types, with the Problem schema."""
+    problem = schema["components"]["schemas"]["Problem"]
+    problem["description"] = problem.get("description", "").rstrip() + PROBLEM_TYPES_TABLE
 
 
 def _subject_forms(schema: dict[str, Any]) -> None:
@@ -253,8 +278,9 @@ def _query_limit(schema: dict[str, Any]) -> None:
     }
 
 
-def refine(schema: dict[str, Any]) -> None:
-    _security_is_optional(schema)
+def refine(schema: dict[str, Any], keyed: bool = False) -> None:
+    _security(schema, keyed)
+    _problem_types(schema)
     _subject_forms(schema)
     _fields_parameter(schema)
     _query_limit(schema)

@@ -10,8 +10,8 @@ The key is checked twice, by design:
   unauthenticated client never has its body read, parsed or validated (no 400/413/415/422
   feedback and no parsing work for it);
 - :func:`require_api_key`, the routers' dependency, declares the scheme in the OpenAPI
-  schema (Swagger's *Authorize* button) and checks again, should a guarded route ever be
-  mounted outside the middleware's prefix.
+  schema (Swagger's *Authorize* button; ``app.openapi`` keeps it only when keys are set)
+  and checks again, should a guarded route ever be mounted outside the middleware's prefix.
 
 Keys are compared in constant time: each key is kept as its SHA-256 digest and the given
 key's digest is compared with every one of them by :func:`hmac.compare_digest`, with no

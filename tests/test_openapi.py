@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +11,7 @@ import jsonschema_rs
 import pytest
 
 from app import openapi
+from app.errors import PROBLEM_TYPES
 
 COMMITTED = Path(__file__).resolve().parents[1] / "openapi" / "openapi.json"
 SCHEMA = json.loads(COMMITTED.read_text(encoding="utf-8"))
@@ -66,6 +68,9 @@ def test_example_answers_what_it_documents(client, method, path, name, example):
     assert r.status_code == status, r.text[:500]
     media_type, schema = response_schema(method, path, status)
     assert r.headers["content-type"].startswith(media_type)
+    if media_type == "image/svg+xml":  # a figure: a string, and an SVG document
+        assert ET.fromstring(r.text).tag == "{http://www.w3.org/2000/svg}svg"
+        return
     errors = [e.message for e in jsonschema_rs.Draft202012Validator(schema).iter_errors(r.json())]
     assert not errors, errors[:5]
     if path == "/v1/analyses:batch":
@@ -81,6 +86,7 @@ def test_operation_ids_are_clean():
             "analyze_batch",
             "l4l5_distribution",
             "get_populations",
+            "posture_figure",
             "livez",
             "readyz",
             "metrics",
@@ -166,3 +172,14 @@ def test_documented_response_examples_fit_their_schemas():
                         assert not errors, (method, path, code, errors)
                         checked += 1
     assert checked >= 15
+
+
+def test_operations_come_before_the_problem_table():
+    """Swagger shows the API's description above the operations: the table of problem
+    types is with the Problem schema (at the end of the page) instead."""
+    description = SCHEMA["info"]["description"]
+    assert "| type | status | title |" not in description
+    assert len(description.splitlines()) < 20
+    problem = SCHEMA["components"]["schemas"]["Problem"]["description"]
+    for kind in PROBLEM_TYPES:
+        assert f"| `{kind.uri}` | {kind.status} | {kind.title} |" in problem

@@ -45,6 +45,7 @@ BODIES: dict[str, Any] = {
     "/v1/analyses": examples.WE1,
     "/v1/analyses:batch": {"items": [examples.WE1]},
     "/v1/lowback/l4l5": examples.L4L5_EXAMPLES["api"]["value"],
+    "/v1/figures/posture": examples.WE1,
 }
 OPEN = [
     "/livez",
@@ -242,18 +243,31 @@ def test_an_empty_configured_key_opens_nothing(make_client, problem):
 # --- the schema declares it -----------------------------------------------------------------------
 
 
-def test_the_schema_declares_the_api_key_scheme():
-    assert SCHEMA["components"]["securitySchemes"][SCHEME] == {
-        "type": "apiKey",
-        "in": "header",
-        "name": HEADER,
-        "description": security.api_key_header.model.description,
-    }
+def test_an_open_service_declares_no_key():
+    """No keys configured (as the committed schema is made): no scheme, no padlocks, no
+    Authorize button in Swagger; every /v1 operation still documents its 401."""
+    assert "securitySchemes" not in SCHEMA["components"]
     for path, item in SCHEMA["paths"].items():
         for method, operation in item.items():
+            assert "security" not in operation, (method, path)
             if path.startswith("/v1/"):
-                # the key, or none where the service has no keys configured
-                assert operation["security"] == [{SCHEME: []}, {}], (method, path)
+                assert "401" in operation["responses"], (method, path)
+
+
+def test_a_keyed_service_declares_the_api_key_scheme(make_client):
+    schema = make_client(api_keys=KEYS[0]).get("/openapi.json").json()
+    assert schema["components"]["securitySchemes"] == {
+        SCHEME: {
+            "type": "apiKey",
+            "in": "header",
+            "name": HEADER,
+            "description": security.api_key_header.model.description,
+        }
+    }
+    for path, item in schema["paths"].items():
+        for method, operation in item.items():
+            if path.startswith("/v1/"):
+                assert operation["security"] == [{SCHEME: []}], (method, path)
                 assert "401" in operation["responses"], (method, path)
             else:
                 assert "security" not in operation, (method, path)
