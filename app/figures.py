@@ -23,6 +23,7 @@ forward, +Z up, metres. The hand-load direction is the model's,
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -90,11 +91,12 @@ HEIGHT_Z_RANGE_H = (0.0, 1.12)
 HAND_ARROW_M = 0.28
 HAND_ARROW_MIN_M = 0.08
 GROUND_ARROW_M = 0.16
-GROUND_ARROW_MIN_M = 0.06
+GROUND_ARROW_MIN_M = 0.08
 BELOW_GROUND_M = GROUND_ARROW_M + 0.05
 # an arrow whose projection is shorter than this fraction of its length is drawn as ⊙ or ⊗
 OUT_OF_PLANE_FRACTION = 0.3
 SCALE_BAR_M = 0.5
+ARROW_WIDTH = 2.2  # px
 LABEL_W, LABEL_H = 44.0, 13.0  # the room a force label takes, px
 
 SIDES = ("right", "left")
@@ -139,9 +141,15 @@ Vec = Sequence[float]
 # --- small helpers ---------------------------------------------------------------------------
 
 
+_SPECIAL = re.compile("[<>&\"']").search
+_ENTITIES = {'"': "&quot;", "'": "&apos;"}
+
+
 def esc(text: object) -> str:
     """``text`` as XML character data or attribute value (quotes escaped too)."""
-    return _escape(str(text), {'"': "&quot;", "'": "&apos;"})
+    s = str(text)
+    # most strings (colours, classes, numbers) need nothing: one scan instead of five
+    return _escape(s, _ENTITIES) if _SPECIAL(s) else s
 
 
 def num(x: float) -> str:
@@ -168,14 +176,24 @@ def worst(*levels: str) -> str:
     return max(levels, key=SEVERITY.__getitem__)
 
 
+_ATTRIBUTE_NAMES: dict[str, str] = {"class_": "class"}
+
+
 def attrs(**kw: object) -> str:
     """Attributes in the order given; ``class_`` is ``class``, ``_`` in names becomes ``-``."""
     parts = []
+    names = _ATTRIBUTE_NAMES
     for key, value in kw.items():
         if value is None:
             continue
-        name = "class" if key == "class_" else key.replace("_", "-")
-        parts.append(f' {name}="{esc(value) if isinstance(value, str) else num(float(value))}"')
+        name = names.get(key)
+        if name is None:
+            name = names[key] = key.replace("_", "-")
+        if isinstance(value, str):
+            parts.append(f' {name}="{esc(value)}"')
+        else:
+            x = f"{value:.1f}"
+            parts.append(f' {name}="{"0.0" if x == "-0.0" else x}"')
     return "".join(parts)
 
 
@@ -398,7 +416,13 @@ def _polygon(points: Iterable[tuple[float, float]], **kw: object) -> str:
 
 
 def _arrow(
-    x1: float, y1: float, x2: float, y2: float, colour: str, width: float = 2.2, **kw: object
+    x1: float,
+    y1: float,
+    x2: float,
+    y2: float,
+    colour: str,
+    width: float = ARROW_WIDTH,
+    **kw: object,
 ) -> str:
     """A line from (x1, y1) with its head at (x2, y2): the head a polygon (no markers, so
     that every drawn point is an attribute a test can check)."""
@@ -480,7 +504,7 @@ def _force(
     x2, y2 = panel.xy(tip)
     full_px = _norm([b - a for a, b in zip(tail, tip, strict=True)]) * SCALE_PX_PER_M
     if math.hypot(x2 - x1, y2 - y1) >= OUT_OF_PLANE_FRACTION * full_px:
-        shape = _arrow(x1, y1, x2, y2, colour, class_=cls, **data)
+        shape = _arrow(x1, y1, x2, y2, colour, ARROW_WIDTH, class_=cls, **data)
         if applied_at_tip:  # beside the arrow: below its free end is the panel's edge
             lx = max(x1, x2) + 7.0 if beside > 0 else min(x1, x2) - 7.0
             ly = (y1 + y2) / 2 + 4.0
@@ -507,6 +531,20 @@ def _force(
 
 
 # --- the posture figure -------------------------------------------------------------------------
+
+
+SEGMENT_ATTRS = {
+    side: attrs(
+        class_=f"segment segment-{side}", stroke=colour, stroke_width=4.0, stroke_linecap="round"
+    )
+    for side, colour in SIDE_COLOURS.items()
+}
+JOINT_ATTRS = {
+    side: attrs(
+        r=4.2, class_=f"joint joint-{side}", fill="#ffffff", stroke=colour, stroke_width=2.0
+    )
+    for side, colour in SIDE_COLOURS.items()
+}
 
 
 def _view_svg(panel: Panel, scene: Scene) -> str:
@@ -600,41 +638,23 @@ def _view_svg(panel: Panel, scene: Scene) -> str:
     segments = [s for s in SEGMENTS if s[0] in joints and s[1] in joints]
     segments.sort(key=lambda s: view.depth(joints[s[0]]) + view.depth(joints[s[1]]))
     out.append('<g class="segments">')
+    # the many segments and joints are written with their constant attributes prebuilt
+    # (names and classes are this module's constants: nothing to escape)
     for a, b, side in segments:
         x1, y1 = panel.xy(joints[a])
         x2, y2 = panel.xy(joints[b])
         out.append(
-            _line(
-                x1,
-                y1,
-                x2,
-                y2,
-                class_=f"segment segment-{side}",
-                data_from=a,
-                data_to=b,
-                stroke=SIDE_COLOURS[side],
-                stroke_width=4.0,
-                stroke_linecap="round",
-            )
+            f'<line x1="{num(x1)}" y1="{num(y1)}" x2="{num(x2)}" y2="{num(y2)}"'
+            f'{SEGMENT_ATTRS[side]} data-from="{a}" data-to="{b}"/>'
         )
     out.append("</g>")
     names = sorted((n for n in JOINT_SIDE if n in joints), key=lambda n: view.depth(joints[n]))
     out.append('<g class="joints">')
     for name in names:
         x, y = panel.xy(joints[name])
-        side = JOINT_SIDE[name]
         out.append(
-            el(
-                "circle",
-                cx=x,
-                cy=y,
-                r=4.2,
-                class_=f"joint joint-{side}",
-                data_joint=name,
-                fill="#ffffff",
-                stroke=SIDE_COLOURS[side],
-                stroke_width=2.0,
-            )
+            f'<circle cx="{num(x)}" cy="{num(y)}"{JOINT_ATTRS[JOINT_SIDE[name]]}'
+            f' data-joint="{name}"/>'
         )
     out.append("</g>")
 
@@ -904,18 +924,18 @@ def _gauge_svg(
                 text_anchor="middle",
             )
         )
+    # the value at the bar's start, clear of the limit marks, when the bar has room for it
     value_x = x_of(compression_n)
     inside = value_x - left > 70.0
     out.append(
         text(
-            value_x - 5.0 if inside else value_x + 5.0,
+            left + 6.0 if inside else value_x + 5.0,
             y + 15.5,
             newtons(compression_n),
             class_="gauge-value",
             font_size=12,
             font_weight="bold",
             fill="#ffffff" if inside else INK,
-            text_anchor="end" if inside else "start",
         )
     )
     out.append("</g>")
@@ -1267,6 +1287,7 @@ CHART_W = 760.0
 CHART_H = 230.0
 CHART_LEFT_PAD = 64.0  # room for the tick labels
 CHART_BOTTOM_PAD = 34.0
+CHART_LEGEND_W = 200.0  # the legend column right of the plot
 SERIES_STYLE = {  # series -> (label, colour)
     "l5s1_compression_n": ("L5/S1", RIGHT_COLOUR),
     "l4l5_compression_n": ("L4/L5", "#7b3fa0"),
@@ -1306,7 +1327,7 @@ def _chart_svg(
     v_ticks = nice_ticks(min(0.0, *values) if values else 0.0, max(values, default=1.0) * 1.05)
     t_end = float(time_s[-1]) if len(time_s) else 1.0
     t_ticks = nice_ticks(0.0, t_end if t_end > 0 else 1.0, 8)
-    x0, x1 = left + CHART_LEFT_PAD, left + CHART_W - 10.0
+    x0, x1 = left + CHART_LEFT_PAD, left + CHART_W - CHART_LEGEND_W
     y0, y1 = top + CHART_H - CHART_BOTTOM_PAD, top + 12.0
 
     def x_of(t: float) -> float:
@@ -1419,26 +1440,15 @@ def _chart_svg(
             )
             + "/>"
         )
-    for key, label, t, v in peaks:
+    peak_of = {}
+    for key, label, t, v in peaks:  # a dot on the curve; the value in the legend
         x, y = x_of(t), y_of(v)
         colour = SERIES_STYLE[key][1]
         out.append(el("circle", cx=x, cy=y, r=3.5, fill=colour, class_=f"peak {label}"))
-        anchor = "end" if x > (x0 + x1) / 2 else "start"
-        dx = -6.0 if anchor == "end" else 6.0
-        out.append(
-            text(
-                x + dx,
-                max(y - 6.0, y1 + 10.0),
-                f"{label} peak {newtons(v)} at {t:.2f} s",
-                class_="peak-label",
-                font_size=10,
-                fill=colour,
-                text_anchor=anchor,
-            )
-        )
-    # legend of the chart
-    lx = x0 + 8.0
-    ly = y1 + 14.0
+        peak_of[(key, label)] = (t, v)
+    # legend: a column right of the plot, each series with its peak under its name
+    lx = x1 + 14.0
+    ly = y1 + 10.0
     for key, label, dash, _ in series:
         colour = SERIES_STYLE[key][1]
         out.append(
@@ -1452,9 +1462,21 @@ def _chart_svg(
                 stroke_dasharray=dash or None,
             )
         )
-        name = f"{SERIES_STYLE[key][0]} {label}"
-        out.append(text(lx + 27.0, ly, name, font_size=10, fill=INK))
-        lx += 34.0 + 6.2 * len(name)
+        out.append(text(lx + 28.0, ly, f"{SERIES_STYLE[key][0]}, {label}", font_size=11, fill=INK))
+        if (key, label) in peak_of:
+            t, v = peak_of[(key, label)]
+            out.append(
+                text(
+                    lx + 28.0,
+                    ly + 13.0,
+                    f"peak {newtons(v)} at {t:.2f} s",
+                    class_="peak-label",
+                    data_series=f"{label}.{key}",
+                    font_size=10,
+                    fill=colour,
+                )
+            )
+        ly += 34.0
     out.append("</g>")
     return "".join(out)
 

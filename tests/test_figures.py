@@ -285,10 +285,12 @@ def test_motion_figure():
         "dynamic.ground_vertical_n",
     }
     peak = motion["dynamic"]["peaks"]["l5s1_compression_n"]
-    assert any(
-        e.text == f"dynamic peak {round(peak['value'])} N at {peak['time_s']:.2f} s"
+    (label,) = [
+        e
         for e in with_class(chart, "peak-label")
-    )
+        if e.get("data-series") == "dynamic.l5s1_compression_n"
+    ]
+    assert label.text == f"peak {round(peak['value'])} N at {peak['time_s']:.2f} s"
     (dynamic,) = with_class(by_id(root, "verdicts"), "verdict-dynamic")
     assert dynamic.text.startswith("Dynamic: L5/S1 above action limit")
     # the same limits as the analysis when given

@@ -150,8 +150,6 @@
     if (svg.nodeName !== "svg") return;
     $("figure-svg").replaceChildren(document.importNode(svg, true));
     $("figure").classList.remove("stale");
-    const title = svg.querySelector("desc");
-    $("figure-caption").textContent = title ? title.textContent : "";
   }
 
   function setVerdict(node, code) {

@@ -1,0 +1,202 @@
+"""The analyst's page /ui in a real browser: sliders move the figure and the numbers, a bad
+value is named next to its field, and nothing leaves the machine. Also Swagger's first
+screen (operations in view, no Authorize button on an open service).
+
+Needs Debian's Chromium at /usr/bin/chromium; skipped without it. With
+``SSP_UPDATE_SCREENSHOTS=1`` the screenshots are written to docs/img (ui.png,
+figure-posture.png, figure-motion.png); otherwise to a temporary directory.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+from collections.abc import Iterator
+from pathlib import Path
+from urllib.parse import urlsplit
+
+import pytest
+
+import ssp_core
+from app.examples import ANALYSIS_EXAMPLES
+from app.figures import motion_svg, posture_svg
+
+from .conftest import serving
+from .test_browser import ARGS, CHROMIUM
+from .test_figures import synthetic_motion
+
+pytestmark = pytest.mark.browser
+
+UI_TIMEOUT_MS = 60_000  # a guard against a stuck page, not a measurement
+DOCS_IMG = Path(__file__).resolve().parents[1] / "docs" / "img"
+FLEXION = "posture-trunk-flexion_deg"
+
+
+@pytest.fixture(scope="module")
+def server_url() -> Iterator[str]:
+    from app.main import create_app
+    from app.settings import Settings
+
+    app = create_app(Settings.model_construct())
+    with serving(app) as port:
+        yield f"http://127.0.0.1:{port}"
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[object]:
+    if not CHROMIUM.exists():
+        pytest.skip(f"{CHROMIUM} is absent (apt-get install -y chromium)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+@pytest.fixture(scope="module")
+def image_dir(tmp_path_factory) -> Path:
+    if os.environ.get("SSP_UPDATE_SCREENSHOTS") == "1":
+        DOCS_IMG.mkdir(parents=True, exist_ok=True)
+        return DOCS_IMG
+    return tmp_path_factory.mktemp("img")
+
+
+class Watch:
+    """Every request the page makes (each must be to this machine), console errors and
+    uncaught exceptions."""
+
+    def __init__(self, context, page) -> None:
+        self.urls: list[str] = []
+        self.console_errors: list[str] = []
+        self.page_errors: list[str] = []
+        context.route("**/*", self._route)
+        page.on("console", lambda m: m.type == "error" and self.console_errors.append(m.text))
+        page.on("pageerror", lambda e: self.page_errors.append(str(e)))
+
+    def _route(self, route) -> None:
+        url = route.request.url
+        self.urls.append(url)
+        if urlsplit(url).hostname == "127.0.0.1" or url.startswith(("data:", "blob:")):
+            route.continue_()
+        else:
+            route.abort()
+
+
+def updates(page) -> int:
+    return int(page.locator("#figure").get_attribute("data-updates"))
+
+
+def wait_for_update(page, after: int) -> None:
+    page.wait_for_function(f"Number(document.getElementById('figure').dataset.updates) > {after}")
+
+
+def test_sliders_drive_the_figure_and_numbers(browser, server_url, image_dir):
+    from playwright.sync_api import expect
+
+    context = browser.new_context(viewport={"width": 1440, "height": 1000})
+    page = context.new_page()
+    watch = Watch(context, page)
+    page.set_default_timeout(UI_TIMEOUT_MS)
+    try:
+        page.goto(f"{server_url}/ui", wait_until="load")
+        wait_for_update(page, 0)
+        l5s1 = page.locator("#l5s1-value")
+        before_number = l5s1.inner_text()
+        gauge = page.locator("#figure-svg svg #gauge-l5s1")
+        before_gauge = gauge.get_attribute("data-compression-n")
+        assert before_number == f"{before_gauge} N"
+        assert page.locator("#figure-svg svg #view-side").count() == 1
+        assert page.locator("#l5s1-verdict").inner_text() == "above action limit"
+
+        # move the trunk-flexion slider, one step at a time, as a hand would
+        slider = page.locator(f"#range-{FLEXION}")
+        latencies_ms = []
+        for value in (60, 70, 80, 90):
+            n = updates(page)
+            slider.fill(str(value))
+            wait_for_update(page, n)
+            latencies_ms.append(page.evaluate("window.sspUi.lastLatencyMs"))
+            assert page.locator(f"#num-{FLEXION}").input_value() == str(value)
+        after_number = l5s1.inner_text()
+        assert after_number != before_number
+        assert gauge.get_attribute("data-compression-n") != before_gauge
+        assert after_number == f"{gauge.get_attribute('data-compression-n')} N"
+        print(
+            f"\nslider input -> figure updated (in page, incl. the {100} ms debounce): "
+            f"median {statistics.median(latencies_ms):.0f} ms, "
+            f"max {max(latencies_ms):.0f} ms over {len(latencies_ms)} moves: "
+            + ", ".join(f"{x:.0f}" for x in latencies_ms)
+        )
+        page.locator("#range-posture-right-upper_arm-vertical_deg").fill("-30")
+        wait_for_update(page, updates(page))
+        slider.fill("55")
+        wait_for_update(page, updates(page))
+        assert watch.console_errors == []
+        page.screenshot(path=str(image_dir / "ui.png"), full_page=False)
+
+        # a value out of range: the problem's message next to that field
+        number = page.locator(f"#num-{FLEXION}")
+        number.fill("500")
+        error = page.locator(f"#err-{FLEXION}")
+        expect(error).to_contain_text("500 is out of range")
+        expect(error).to_contain_text("a number from 0 to 180 deg")
+        expect(page.locator(f"#field-{FLEXION}")).to_have_class("field invalid")
+        expect(page.locator("#problem")).to_be_visible()
+        # and a good one clears it
+        n = updates(page)
+        number.fill("50")
+        wait_for_update(page, n)
+        expect(error).to_have_text("")
+        expect(page.locator("#problem")).to_be_hidden()
+        # the placeholders stay hidden: the service has no max-load or motion operation yet
+        assert page.locator("#max-load").is_hidden()
+        assert page.locator("#motion-upload").is_hidden()
+    finally:
+        context.close()
+    assert watch.page_errors == []
+    # the 422 is the only thing the browser logs (as a failed resource load), nothing else
+    assert all("422" in m for m in watch.console_errors), watch.console_errors
+    assert watch.urls and all(urlsplit(u).hostname == "127.0.0.1" for u in watch.urls), [
+        u for u in watch.urls if urlsplit(u).hostname != "127.0.0.1"
+    ]
+
+
+def test_swagger_shows_operations_first_and_no_authorize(browser, server_url):
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    page = context.new_page()
+    watch = Watch(context, page)
+    page.set_default_timeout(UI_TIMEOUT_MS)
+    try:
+        page.goto(f"{server_url}/docs", wait_until="load")
+        first = page.locator(".opblock").first
+        first.wait_for()
+        box = first.bounding_box()
+        assert box is not None and box["y"] + box["height"] <= 900  # on the first screen
+        assert page.locator("button.authorize").count() == 0
+        assert page.locator(".authorization__btn").count() == 0  # no padlocks
+    finally:
+        context.close()
+    assert watch.page_errors == []
+
+
+def _render(browser, svg: str, path: Path) -> None:
+    """An SVG to PNG through Chromium (no other renderer needed)."""
+    context = browser.new_context(viewport={"width": 1200, "height": 900})
+    page = context.new_page()
+    try:
+        page.set_content(f'<html><body style="margin:0;background:#fff">{svg}</body></html>')
+        page.locator("svg").first.screenshot(path=str(path))
+    finally:
+        context.close()
+
+
+def test_render_the_figures(browser, image_dir):
+    task = ANALYSIS_EXAMPLES["we3"]["value"]
+    posture = posture_svg(task, ssp_core.analyze(ssp_core.Task.from_dict(task)))
+    _render(browser, posture, image_dir / "figure-posture.png")
+    _render(browser, motion_svg(synthetic_motion()), image_dir / "figure-motion.png")
+    for name in ("figure-posture.png", "figure-motion.png"):
+        assert (image_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
