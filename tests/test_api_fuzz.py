@@ -25,7 +25,7 @@ from tests.conftest import READY_TIMEOUT_S
 FUZZ = settings(
     max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
-ENDPOINTS = ("/v1/analyses", "/v1/analyses:batch", "/v1/lowback/l4l5")
+ENDPOINTS = ("/v1/analyses", "/v1/analyses:batch", "/v1/lowback/l4l5", "/v1/figures/posture")
 
 json_values = st.recursive(
     st.none()
@@ -158,8 +158,9 @@ def _problem_pointers(response: schemathesis.Response) -> set[tuple[str, str]]:
 
 
 def valid_tasks_are_analysed(ctx, response, case) -> bool | None:
-    """positive_data_acceptance for POST /v1/analyses: a task valid by the schema is analysed,
-    unless it breaks one of the CROSS_FIELD_RULES, and then the 422 names only that rule."""
+    """positive_data_acceptance for POST /v1/analyses (and its figure): a task valid by the
+    schema is analysed, unless it breaks one of the CROSS_FIELD_RULES, and then the 422
+    names only that rule."""
     if case.meta is None or not case.meta.generation.mode.is_positive:
         return None
     if 200 <= response.status_code < 300:
@@ -196,7 +197,7 @@ def test_schema_generated_requests_conform(case):
         # fails whenever this is the first test of its process (the programs uncompiled)
         case.call()
         assert fuzz_schema.app.state.readiness.ready.wait(READY_TIMEOUT_S)
-    if case.operation.label == "POST /v1/analyses":
+    if case.operation.label in ("POST /v1/analyses", "POST /v1/figures/posture"):
         excluded, extra = [checks.positive_data_acceptance], [valid_tasks_are_analysed]
     elif case.operation.label == "POST /v1/analyses:batch":
         excluded = [checks.negative_data_rejection]

@@ -49,6 +49,7 @@ ENDPOINTS = {  # path -> (a valid body, the body's schema component)
     "/v1/analyses": (FULL_TASK, "Task"),
     "/v1/lowback/l4l5": (LOAD, "L4L5Load"),
     "/v1/analyses:batch": ({"items": [FULL_TASK]}, "Batch"),
+    "/v1/figures/posture": (FULL_TASK, "Task"),
 }
 
 
