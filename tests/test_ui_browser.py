@@ -9,6 +9,7 @@ figure-posture.png, figure-motion.png); otherwise to a temporary directory.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import statistics
 from collections.abc import Iterator
@@ -200,3 +201,79 @@ def test_render_the_figures(browser, image_dir):
     _render(browser, motion_svg(synthetic_motion()), image_dir / "figure-motion.png")
     for name in ("figure-posture.png", "figure-motion.png"):
         assert (image_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_last_input_wins_and_a_summary_is_shown(browser, server_url):
+    """An answer that comes after a newer input is dropped: the requests for one slider
+    value are held back until the next value's have been answered and shown, and the page
+    cancels them instead of showing them late. With a summary in the analysis (added here
+    to each answer, as the service will have one), its status and weakest joint show."""
+    import json
+
+    from playwright.sync_api import Error as PlaywrightError
+    from playwright.sync_api import expect
+
+    from app.examples import API_EXAMPLE
+
+    summary = {
+        "status": "caution",
+        "weakest_joint": "right_shoulder",
+        "weakest_percent_capable": 61.6,
+    }
+    held: list[object] = []
+
+    def route(route) -> None:
+        body = route.request.post_data_json or {}
+        if body.get("posture", {}).get("trunk", {}).get("flexion_deg") == 20:
+            held.append(route)  # answered only after 85's answers are shown
+            return
+        if not route.request.url.endswith("/v1/analyses"):
+            route.continue_()
+            return
+        response = route.fetch()
+        answer = response.json()
+        if response.status == 200:
+            answer["summary"] = summary
+        route.fulfill(response=response, body=json.dumps(answer))
+
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    page = context.new_page()
+    watch = Watch(context, page)
+    context.route("**/v1/**", route)
+    page.set_default_timeout(UI_TIMEOUT_MS)
+    try:
+        page.goto(f"{server_url}/ui", wait_until="load")
+        wait_for_update(page, 0)
+        expect(page.locator("#summary-status")).to_have_text("caution")
+        expect(page.locator("#weakest-joint")).to_have_text(
+            "weakest: right shoulder (62 % capable)"
+        )
+        slider = page.locator(f"#range-{FLEXION}")
+        n = updates(page)
+        slider.fill("20")
+        for _ in range(UI_TIMEOUT_MS // 20):  # the figure's and the analysis's requests for 20
+            if len(held) == 2:
+                break
+            page.wait_for_timeout(20)
+        assert len(held) == 2
+        slider.fill("85")
+        wait_for_update(page, n)
+        assert page.evaluate("window.sspUi.cancelled") == 1
+        for stale in held:  # too late: the page has given up on them
+            with contextlib.suppress(PlaywrightError):  # a cancelled request may be gone
+                stale.continue_()
+        assert slider.input_value() == "85"
+        task = json.loads(json.dumps(API_EXAMPLE))
+        task["posture"]["trunk"]["flexion_deg"] = 85
+        expected = ssp_core.analyze(ssp_core.Task.from_dict(task))["low_back"]["l5s1"]
+        shown = f"{round(expected['compression_n'])} N"
+        expect(page.locator("#l5s1-value")).to_have_text(shown)
+        gauge = page.locator("#figure-svg svg #gauge-l5s1")
+        assert gauge.get_attribute("data-compression-n") == str(round(expected["compression_n"]))
+        assert updates(page) == n + 1  # 20's answer was never shown
+    finally:
+        context.close()
+    assert watch.page_errors == []
+    assert all("ERR_ABORTED" in m or "net::" in m for m in watch.console_errors), (
+        watch.console_errors
+    )

@@ -17,7 +17,7 @@
   const words = (code) => String(code).replace(/_/g, " ");
 
   // a record of each update for anyone measuring the page (the browser test reads it)
-  window.sspUi = { updates: 0, lastLatencyMs: null, latenciesMs: [] };
+  window.sspUi = { updates: 0, cancelled: 0, lastLatencyMs: null, latenciesMs: [] };
 
   function el(tag, props, children) {
     const node = document.createElement(tag);
@@ -139,7 +139,10 @@
       }
       $("figure").dataset.updates = String(record.updates);
     } catch (err) {
-      if (err.name === "AbortError" || controller.signal.aborted) return;
+      if (err.name === "AbortError" || controller.signal.aborted) {
+        window.sspUi.cancelled += 1;
+        return;
+      }
       showProblem(err.problem || { title: "The service did not answer", detail: String(err), errors: [] });
     }
   }
