@@ -199,8 +199,15 @@ def schultz_stage(
     cap: np.ndarray,
     body_weight_n: np.ndarray,
     skip: np.ndarray,
+    compression_only: bool = False,
 ) -> tuple[L4L5Solutions, L4L5Solutions]:
-    """Both L4/L5 solutions (§7) of every task not in ``skip`` (those get NaN)."""
+    """Both L4/L5 solutions (§7) of every task not in ``skip`` (those get NaN).
+
+    ``compression_only``: only the minimum-intensity compression and capacity flag (two
+    solves instead of five; the muscles and the other solution are NaN), for searches.
+    """
+    if compression_only:
+        return _compressions_only(force_local_n, moment_local_nm, depth_m, width_m, cap, skip)
     mi: list[schultz.Distribution] = []
     mc: list[schultz.Distribution] = []
     F, M = force_local_n.tolist(), moment_local_nm.tolist()
@@ -213,6 +220,32 @@ def schultz_stage(
         mi.append(a)
         mc.append(b)
     return _solutions(mi), _solutions(mc)
+
+
+def _compressions_only(
+    F: np.ndarray, M: np.ndarray, d: np.ndarray, w: np.ndarray, cap: np.ndarray, skip: np.ndarray
+) -> tuple[L4L5Solutions, L4L5Solutions]:
+    n = len(skip)
+    c, exceeds, status = np.full(n, np.nan), np.zeros(n, dtype=bool), ["NotSolved"] * n
+    Fl, Ml, dl, wl, capl = F.tolist(), M.tolist(), d.tolist(), w.tolist(), cap.tolist()
+    for i, skipped in enumerate(skip.tolist()):
+        if not skipped:
+            c[i], exceeds[i], status[i] = schultz.min_intensity_compression(
+                np.array(Fl[i]), np.array(Ml[i]), dl[i], wl[i], capl[i]
+            )
+    nan = np.full(n, np.nan)
+    only = L4L5Solutions(
+        compression_n=c,
+        shear_anterior_n=nan,
+        shear_lateral_n=nan,
+        intensity_n_per_cm2=nan,
+        exceeds_capacity=exceeds,
+        solved=np.array([s in schultz.SOLVED for s in status], dtype=bool),
+        solver_status=tuple(status),
+        muscles_n=np.full((n, schultz.N_MUSCLES), np.nan),
+        max_moment_residual_nm=np.zeros(n),
+    )
+    return only, only
 
 
 def balance_stage(
@@ -274,9 +307,12 @@ def _strength_options(
     return [strength_mod.DEFAULT_OPTIONS if o is None else o for o in given]
 
 
-def _analyze_chunk(tasks: Sequence[Task], hand_force_n: np.ndarray | None = None) -> Analyses:
+def _analyze_chunk(
+    tasks: Sequence[Task], hand_force_n: np.ndarray | None = None, search: bool = False
+) -> Analyses:
     """The stages over one chunk. ``hand_force_n`` (n, 2, 3), if given, replaces the
-    tasks' own hand loads (the maximum-load search varies only the load)."""
+    tasks' own hand loads (the maximum-load search varies only the load); ``search``
+    solves only the L4/L5 compression the summary needs (see schultz_stage)."""
     inp = _stack(tasks)
     bodies, post = inp.bodies, inp.posture
     hands = inp.hand_force_n if hand_force_n is None else hand_force_n
@@ -295,7 +331,7 @@ def _analyze_chunk(tasks: Sequence[Task], hand_force_n: np.ndarray | None = None
     lifted = st.lifted
     force_local, moment_local = _l4l5_local_load(link, st)
     mi, mc = schultz_stage(  # §7
-        force_local, moment_local, inp.depth_m, inp.width_m, inp.cap, bw, lifted
+        force_local, moment_local, inp.depth_m, inp.width_m, inp.cap, bw, lifted, search
     )
     feet_down = [SIDES if t.settings.support == "both" else (t.settings.support,) for t in tasks]
     bal = balance_stage(bodies, link, st, feet_down)  # §9
@@ -452,11 +488,11 @@ def max_load(
     bw = float(_stack([t]).bodies.body_weight_n[0])
     cap, reason = maxload.cap_total(p, bw)
 
-    def at(totals_n: np.ndarray) -> Analyses:
-        return _analyze_chunk([t] * len(totals_n), maxload.hand_forces(p, totals_n))
+    def at(totals_n: np.ndarray, search: bool = False) -> Analyses:
+        return _analyze_chunk([t] * len(totals_n), maxload.hand_forces(p, totals_n), search)
 
     def evaluate(totals_n: np.ndarray) -> np.ndarray:
-        a = at(totals_n)
+        a = at(totals_n, search=True)
         # a load that lifts the subject off the ground keeps no criterion
         passed: np.ndarray = maxload.passes(a.summary, keep) & a.ok[:, None]
         return passed

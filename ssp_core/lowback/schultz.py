@@ -341,3 +341,34 @@ def distribute(
         # Past the muscles' capacity the minimum-compression program uses sigma* too: it is
         # the same program, so its answer is the same.
         return min_intensity, (min_intensity if exceeds else solve_at(sigma_mc))
+
+
+def min_intensity_compression(
+    load_force_n: np.ndarray,
+    load_moment_nm: np.ndarray,
+    depth_m: float,
+    width_m: float,
+    intensity_cap_n_per_cm2: float,
+) -> tuple[float, bool, str]:
+    """(compression C*, exceeds capacity, solver status) of the minimum-intensity solution
+    alone: the double LP without the uniqueness QP, which moves C by at most its slack
+    (1e-6 of max(|C*|, BW)) and fixes only which muscles share it. For searches that need
+    only the compression (the maximum load of docs/model.md §17): two solves, not five."""
+    with _lock:
+        progs = _programs()
+        R = -np.asarray(load_force_n, dtype=float)
+        M = -np.asarray(load_moment_nm, dtype=float)
+        scale_c = depth_m * width_m * K.CM2_PER_M2
+        p = np.empty(5)
+        p[0] = depth_m / width_m
+        np.divide(M, scale_c * width_m, out=p[1:4])
+        first = _solve(progs.min_sigma, p[:4])
+        if not first.ok:
+            return float("nan"), False, first.status
+        sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
+        p[4] = sigma_star + K.DOUBLE_LP_SLACK * max(sigma_star, 1.0)
+        lp = _solve(progs.min_c, p)
+        if not lp.ok:
+            return float("nan"), sigma_star > intensity_cap_n_per_cm2, lp.status
+        cu = sum([c * v for c, v in zip(_C_LIST, lp.x, strict=True)])
+        return float(R[2]) + scale_c * cu, sigma_star > intensity_cap_n_per_cm2, lp.status

@@ -1,0 +1,131 @@
+"""Benchmark of strength, the summary and the maximum-load search, against one analysis.
+
+    python -m bench.maxload            # prints a table; --quick for a short run
+
+Targets (docs/model.md §15-§17): one max-load search <= 40 x one analysis and <= 50 ms in
+process; strength and the summary <= 10 % of one analysis. Every ratio is taken within
+each of several interleaved rounds (this machine's speed drifts over seconds) and the
+median over the rounds is reported, with its quartiles.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+from ssp_core import Task, analysis, analyze, encode, linkage, max_load, statics
+from ssp_core import strength as strength_mod
+from ssp_core import summary as summary_mod
+
+from .tasks import FLOOR_LIFT
+
+# the worked examples' postures of docs/model.md §17 and a realistic floor lift
+TASKS: dict[str, dict[str, Any]] = {
+    "floor lift": FLOOR_LIFT,
+    "WE1 erect": {
+        "subject": {"sex": "male", "percentile": 50},
+        "posture": {
+            "trunk": {"flexion_deg": 90, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
+            **{
+                s: {
+                    "upper_arm": {"vertical_deg": -90, "horizontal_deg": 90},
+                    "forearm": {"vertical_deg": -90, "horizontal_deg": 90},
+                    "upper_leg_deg": 90,
+                    "lower_leg_deg": 90,
+                }
+                for s in ("right", "left")
+            },
+        },
+    },
+}
+
+
+def _median_s(fn: Callable[[], Any], repeats: int) -> float:
+    fn()
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - t0)
+    return statistics.median(samples)
+
+
+def strength_and_summary(task: Task) -> Callable[[], Any]:
+    """The §15-§16 stages alone (and their JSON) on one task's statics, as the pipeline
+    runs them."""
+    inp = analysis._stack([task])
+    link = linkage.build(inp.bodies, inp.posture)
+    st = statics.solve(inp.bodies, link, inp.hand_force_n, inp.forced_share_right)
+    full = analyze(task)
+    post = inp.posture
+
+    def run() -> Any:
+        d = strength_mod.demands(
+            st.moment_nm,
+            post.leg_deg,
+            post.flexion_deg,
+            post.arm_dir,
+            link.trunk_axis,
+            link.shoulder_line,
+            *strength_mod.disc_axes(link.pelvic_rotation_deg),
+        )
+        s = strength_mod.assess(d, ("male",), inp.bodies.mass_kg, inp.bodies.stature_m)
+        summ = summary_mod.summarize(
+            full.l5s1.compression_n,
+            full.l4l5.min_intensity.compression_n,
+            inp.action_n,
+            inp.maximum_n,
+            full.l4l5.min_intensity.exceeds_capacity,
+            s.percent_capable,
+            s.design_pct,
+            s.upper_pct,
+            full.balance.status,
+        )
+        return strength_mod.batch_json(s), summary_mod.task_json(summ, 0)
+
+    return run
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="fewer rounds and repeats")
+    args = ap.parse_args()
+    rounds = 5 if args.quick else 10
+    rows = []
+    for name, d in TASKS.items():
+        task = Task.from_dict(d)
+        single = lambda task=task: encode.analysis(analyze(task))  # noqa: E731
+        search = lambda task=task: encode.max_load(max_load(task))  # noqa: E731
+        stages = strength_and_summary(task)
+        found = max_load(task)
+        ratios, searches, shares, singles = [], [], [], []
+        for _ in range(rounds):
+            one = _median_s(single, 40 if args.quick else 100)
+            s = _median_s(search, 3 if args.quick else 8)
+            extra = _median_s(stages, 40 if args.quick else 100)
+            singles.append(one)
+            searches.append(s)
+            ratios.append(s / one)
+            shares.append(extra / one)
+        q = statistics.quantiles(ratios, n=4, method="inclusive")
+        rows.append((name, found, singles, searches, ratios, q, shares))
+
+    print(
+        f"{'task':<12} {'max load':>14} {'binding':>11} {'evals':>5} {'single ms':>9} "
+        f"{'search ms':>9} {'search/single':>14} {'(quartiles)':>13} {'strength+summary':>17}"
+    )
+    for name, found, singles, searches, ratios, q, shares in rows:
+        print(
+            f"{name:<12} {found.total_n:>12.1f} N {found.binding:>11} {found.evaluations:>5} "
+            f"{statistics.median(singles) * 1e3:>9.2f} {statistics.median(searches) * 1e3:>9.1f} "
+            f"{statistics.median(ratios):>14.1f} {q[0]:>6.1f}-{q[2]:<6.1f} "
+            f"{100 * statistics.median(shares):>15.1f} %"
+        )
+    print("targets: search/single <= 40, search <= 50 ms, strength+summary <= 10 % of single")
+
+
+if __name__ == "__main__":
+    main()
