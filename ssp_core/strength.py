@@ -424,7 +424,8 @@ def assess(
     out_of_range = has_curve & ~in_range & ~from_request
     source = np.where(from_request, 1, np.where(has_curve, 0, -1)).astype(np.int8)
 
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # a tiny published SD (or a request's) makes the ratio overflow to ±inf: Φ is 0 or 1
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         percent = 100.0 * ndtr((mean - np.abs(d.demand_nm)) / sd)
     percent = np.where(out_of_range, 0.0, percent)  # a fallen curve: nobody is capable
 

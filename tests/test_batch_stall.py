@@ -99,6 +99,10 @@ def test_a_pooled_batch_past_the_timeout_is_a_503_and_sends_no_more_chunks(
     held_pool["pool"].close()
     held_pool["pool"].join()  # every chunk that was sent has run
     assert held_pool["calls"] == 4  # the window; the other 4 chunks were never sent
+    # the slot is free again: a single analysis is answered (given the time one takes on
+    # a loaded machine, not the 10 ms that made the batch time out)
+    state = c.app.state
+    state.settings = state.settings.model_copy(update={"request_timeout_s": 60.0})
     assert c.post("/v1/analyses", json=examples.WE1).status_code == 200
 
 
