@@ -202,8 +202,17 @@ def _cut(x: np.ndarray, scale: np.ndarray) -> np.ndarray:
     return out
 
 
-def _cut_fields(t: Any, names: Sequence[str], scale: np.ndarray) -> Any:
-    return t._replace(**{k: _cut(getattr(t, k), scale) for k in names})
+def _cut_all(arrays: Sequence[np.ndarray], scale: np.ndarray) -> list[np.ndarray]:
+    """:func:`_cut` of several arrays of one scale in one pass: joined side by side, cut,
+    and split back (three numpy operations instead of three per array)."""
+    n = len(scale)
+    flat = [x.reshape(n, -1) for x in arrays]
+    joined = _cut(np.concatenate(flat, axis=1), scale)
+    out, k = [], 0
+    for x, f in zip(arrays, flat, strict=True):
+        out.append(joined[:, k : k + f.shape[1]].reshape(x.shape))
+        k += f.shape[1]
+    return out
 
 
 def denoised(a: Analyses) -> Analyses:
@@ -212,43 +221,74 @@ def denoised(a: Analyses) -> Analyses:
     H = a.stature_m
     F = a.mass_kg * K.G_M_PER_S2
     M = F * H
-    l4 = a.l4l5
-    solution_fields = ("compression_n", "shear_anterior_n", "shear_lateral_n", "muscles_n")
-    solutions = {
-        name: dataclasses.replace(
-            getattr(l4, name),
-            **{k: _cut(getattr(getattr(l4, name), k), F) for k in solution_fields},
-        )
-        for name in ("min_intensity", "min_compression")
-    }
-    g, b = a.ground, a.balance
+    l4, g, b, l5 = a.l4l5, a.ground, a.balance, a.l5s1
+    mi, mc = l4.min_intensity, l4.min_compression
+    forces = [
+        a.joint_force_n,
+        *(getattr(l5, k) for k in _L5S1_FORCES),
+        l5.abdominal_pressure_pa,  # per 1 m² of the abdomen's area: a force's scale
+        *(getattr(mi, k) for k in _SOLUTION_FORCES),
+        *(getattr(mc, k) for k in _SOLUTION_FORCES),
+        l4.load_force_local_n,
+        g.reaction_n,
+    ]
+    moments = [
+        a.joint_moment_nm,
+        *(getattr(l5, k) for k in _L5S1_MOMENTS),
+        l4.load_moment_local_nm,
+        g.free_moment_nm,
+        a.strength.demand_nm,
+    ]
+    lengths = [
+        a.joint_position_m,
+        g.foot_point_m,
+        b.center_of_pressure_m,
+        b.center_of_gravity_m,
+        b.margin_m,
+    ]
+    f_it, m_it, l_it = (
+        iter(_cut_all(forces, F)),
+        iter(_cut_all(moments, M)),
+        iter(_cut_all(lengths, H)),
+    )
+    joint_force = next(f_it)
+    l5_forces = {k: next(f_it) for k in _L5S1_FORCES}
+    pressure = next(f_it)
+    solution_forces: list[dict[str, Any]] = [
+        {k: next(f_it) for k in _SOLUTION_FORCES} for _ in range(2)
+    ]
+    mi_new = dataclasses.replace(mi, **solution_forces[0])
+    mc_new = dataclasses.replace(mc, **solution_forces[1])
+    load_force, reaction = next(f_it), next(f_it)
+    joint_moment = next(m_it)
+    l5_moments = {k: next(m_it) for k in _L5S1_MOMENTS}
+    load_moment, free_moment, demand = next(m_it), next(m_it), next(m_it)
+    position, foot_point, cop, cog, margin = (next(l_it) for _ in range(5))
     Hs = H.tolist()
     return dataclasses.replace(
         a,
-        joint_position_m=_cut(a.joint_position_m, H),
-        joint_force_n=_cut(a.joint_force_n, F),
-        joint_moment_nm=_cut(a.joint_moment_nm, M),
-        l5s1=_cut_fields(_cut_fields(a.l5s1, _L5S1_FORCES, F), _L5S1_MOMENTS, M)._replace(
-            abdominal_pressure_pa=_cut(a.l5s1.abdominal_pressure_pa, F)
-        ),
+        joint_position_m=position,
+        joint_force_n=joint_force,
+        joint_moment_nm=joint_moment,
+        l5s1=l5._replace(**l5_forces, **l5_moments, abdominal_pressure_pa=pressure),
         l4l5=dataclasses.replace(
             l4,
-            **solutions,
-            load_force_local_n=_cut(l4.load_force_local_n, F),
-            load_moment_local_nm=_cut(l4.load_moment_local_nm, M),
+            min_intensity=mi_new,
+            min_compression=mc_new,
+            load_force_local_n=load_force,
+            load_moment_local_nm=load_moment,
         ),
         ground=dataclasses.replace(
-            g,
-            reaction_n=_cut(g.reaction_n, F),
-            free_moment_nm=_cut(g.free_moment_nm, M),
-            foot_point_m=_cut(g.foot_point_m, H),
+            g, reaction_n=reaction, free_moment_nm=free_moment, foot_point_m=foot_point
         ),
         balance=dataclasses.replace(
             b,
-            center_of_pressure_m=_cut(b.center_of_pressure_m, H),
-            center_of_gravity_m=_cut(b.center_of_gravity_m, H),
-            margin_m=_cut(b.margin_m, H),
-            friction_required=_cut(b.friction_required, np.ones_like(H)),
+            center_of_pressure_m=cop,
+            center_of_gravity_m=cog,
+            margin_m=margin,
+            friction_required=np.where(
+                np.abs(b.friction_required) < K.REPORT_ZERO_RELATIVE, 0.0, b.friction_required
+            ),
             support_polygon_m=tuple(
                 _cut(p, np.array([h])[None]) for p, h in zip(b.support_polygon_m, Hs, strict=True)
             ),
@@ -256,10 +296,11 @@ def denoised(a: Analyses) -> Analyses:
                 _cut(p, np.array([h])[None]) for p, h in zip(b.stability_region_m, Hs, strict=True)
             ),
         ),
-        strength=a.strength._replace(demand_nm=_cut(a.strength.demand_nm, M)),
+        strength=a.strength._replace(demand_nm=demand),
     )
 
 
+_SOLUTION_FORCES = ("compression_n", "shear_anterior_n", "shear_lateral_n", "muscles_n")
 _L5S1_FORCES = (
     "compression_n",
     "shear_anterior_n",
