@@ -118,9 +118,9 @@ def max_load(
     sizes: list[int] = []
     real = analysis._analyze_chunk
 
-    def counting(tasks: Any, hand_force_n: Any = None) -> Any:
+    def counting(tasks: Any, *args: Any, **kw: Any) -> Any:
         sizes.append(len(tasks))
-        return real(tasks, hand_force_n)
+        return real(tasks, *args, **kw)
 
     analysis._analyze_chunk = counting  # type: ignore[assignment]
     try:
