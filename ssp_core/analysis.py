@@ -249,14 +249,26 @@ def _strength_options(
     return [strength_mod.DEFAULT_OPTIONS if o is None else o for o in given]
 
 
-def _analyze_chunk(tasks: Sequence[Task], hand_force_n: np.ndarray | None = None) -> Analyses:
+def _analyze_chunk(
+    tasks: Sequence[Task],
+    hand_force_n: np.ndarray | None = None,
+    *,
+    inputs: _Inputs | None = None,
+    segment_force_n: np.ndarray | None = None,
+    segment_moment_nm: np.ndarray | None = None,
+) -> Analyses:
     """The stages over one chunk. ``hand_force_n`` (n, 2, 3), if given, replaces the
-    tasks' own hand loads (the maximum-load search varies only the load)."""
-    inp = _stack(tasks)
+    tasks' own hand loads (the maximum-load search varies only the load). ``inputs``, if
+    given, replaces the tasks' numbers (a motion's frames, whose tasks give only the
+    subject and options); ``segment_force_n`` and ``segment_moment_nm`` are loads added to
+    each segment (a motion's inertial loads, :func:`statics.solve`)."""
+    inp = _stack(tasks) if inputs is None else inputs
     bodies, post = inp.bodies, inp.posture
     hands = inp.hand_force_n if hand_force_n is None else hand_force_n
     link = linkage.build(bodies, post)  # §4
-    st = statics.solve(bodies, link, hands, inp.forced_share_right)  # §5
+    st = statics.solve(  # §5
+        bodies, link, hands, inp.forced_share_right, segment_force_n, segment_moment_nm
+    )
     leg = post.leg_deg
     F5, M5 = st.joint("l5s1")
     l5 = chaffin.solve(  # §6

@@ -115,13 +115,24 @@ class Statics(NamedTuple):
 
 
 def solve(
-    bodies: Bodies, link: Linkage, hand_force_n: np.ndarray, forced_share_right: np.ndarray
+    bodies: Bodies,
+    link: Linkage,
+    hand_force_n: np.ndarray,
+    forced_share_right: np.ndarray,
+    segment_force_n: np.ndarray | None = None,
+    segment_moment_nm: np.ndarray | None = None,
 ) -> Statics:
     """Every joint load, the ground reaction and its split, and the equilibrium audit.
 
     ``hand_force_n`` is the force on each hand (n, 2 sides, 3). ``forced_share_right``
     is the right foot's share of the reaction when one foot carries it all (1 or 0),
     NaN when both feet stand and the share follows from the centre of pressure.
+
+    ``segment_force_n`` and ``segment_moment_nm`` (n, SEGMENTS, 3), if given, are loads
+    added to each segment beside its weight (a motion's inertial loads, docs/model.md
+    §14.4): a force (N) at its centre of mass and a pure moment (N·m). A segment's pure
+    moment rides in its item's moment about the origin, so it enters every joint whose
+    far side holds the segment, the whole-body moment that places the COP, and the audit.
     """
     n = bodies.stature_m.shape[0]
     P = link.points
@@ -134,12 +145,16 @@ def solve(
     r = np.empty((n, len(ITEMS), 3))  # where each item acts
     r[:, :_N_SEG] = link.coms
     F[:, :_N_SEG, 2] = -weight
+    if segment_force_n is not None:
+        F[:, :_N_SEG, :3] += segment_force_n
     r[:, _LOAD_ITEMS] = P[:, HANDS]
     F[:, _LOAD_ITEMS, :3] = hand_force_n
 
     # Whole body (§5): the reaction balances the weights and hand loads about the origin.
     known = slice(0, _N_KNOWN)
     F[:, known, 3:] = cross(r[:, known], F[:, known, :3])
+    if segment_moment_nm is not None:
+        F[:, :_N_SEG, 3:] += segment_moment_nm
     total = F[:, known].sum(axis=1)
     R, total_M = -total[:, :3], total[:, 3:]
     lifted = R[:, 2] < K.LIFT_OFF_FRACTION_BW * bw

@@ -139,7 +139,8 @@ def _metadata(tp: Any, field: FieldInfo | None) -> list[Any]:
 
 def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
     """What a field of type ``tp`` accepts, in words (for ``accepted``)."""
-    lo, lo_open, hi, hi_open = _bounds(_metadata(tp, field))
+    metadata = _metadata(tp, field)
+    lo, lo_open, hi, hi_open = _bounds(metadata)
     if lo is not None or hi is not None:
         return range_text(lo, hi, unit_of(name), lo_open, hi_open)
     tp = _strip(tp)
@@ -151,7 +152,7 @@ def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
         return "an object with " + ", ".join(tp.model_fields)
     origin = typing.get_origin(tp)
     if origin in (list, Sequence):
-        return "an array"
+        return _array_text(metadata)
     if origin is dict:
         return "an object"
     if tp is float or tp is int:
@@ -161,6 +162,19 @@ def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
     if tp is bool:
         return "true or false"
     return "see the schema"
+
+
+def _array_text(metadata: Iterable[Any]) -> str:
+    """``accepted`` for an array: "an array of 10 to 100000 items" when it is bounded."""
+    lo = next((m.min_length for m in metadata if isinstance(m, annotated_types.MinLen)), 0)
+    hi = next((m.max_length for m in metadata if isinstance(m, annotated_types.MaxLen)), None)
+    if hi is not None and lo:
+        return f"an array of {lo} items" if lo == hi else f"an array of {lo} to {hi} items"
+    if lo:
+        return f"an array of at least {lo} items"
+    if hi is not None:
+        return f"an array of at most {hi} items"
+    return "an array"
 
 
 @dataclass(slots=True)
@@ -279,7 +293,9 @@ def pydantic_errors(
                 else "no other fields"
             )
         elif "field" in ctx:
-            tokens.append(ctx["field"])
+            # a field below the located object, or a path of them (a tuple of tokens)
+            f = ctx["field"]
+            tokens.extend(f if isinstance(f, tuple | list) else [f])
             accepted = ctx.get("accepted", "see the schema")
         else:
             accepted = ctx.get("accepted") or describe(at.tp, at.name, at.field)

@@ -126,3 +126,18 @@ LANDMARK_ANGLE_ROUNDING_DEG = 1e-9
 # leg_out_of_sagittal_plane beyond 15 deg (asin(|v_x| / |v|)).
 WARN_LANDMARK_LENGTH_MISMATCH = 0.20
 WARN_LEG_OUT_OF_SAGITTAL_DEG = 15.0
+# --- §14 motions -------------------------------------------------------------------------
+MOTION_RATE_RANGE_HZ = (1.0, 1000.0)  # docs/model.md §14: frames per second
+# docs/model.md §14: at least 10 frames (the zero-lag filter's default padding is 9 frames:
+# 3 x (order + 1)), at most 100 000 in the core; the service caps lower (SSP_MOTION_MAX_FRAMES)
+MOTION_FRAMES_RANGE = (10, 100_000)
+HELD_MASS_RANGE_KG = (0.0, 100.0)  # docs/model.md §14: an object held in one hand
+# docs/model.md §14.1: a 2nd-order Butterworth low-pass, run forward and backward; 6 Hz by
+# default (human movement's power lies below it: Winter, Biomechanics and Motor Control
+# of Human Movement, 4th ed. 2009, §3.4.4)
+BUTTERWORTH_ORDER = 2
+BUTTERWORTH_CUTOFF_DEFAULT_HZ = 6.0
+# docs/model.md §14.2: motion_not_still_at_ends when a smoothed angle moves faster than
+# 30 deg/s over the first or the last 3 frames (the derivatives there are one-sided)
+WARN_MOTION_END_SPEED_DEG_PER_S = 30.0
+MOTION_END_FRAMES = 3
