@@ -53,6 +53,7 @@ INVALID_ENCODING = ProblemType("invalid-encoding", "The body is not valid UTF-8"
 UNAUTHORIZED = ProblemType("unauthorized", "A valid API key is required", 401)
 CONTENT_TOO_LARGE = ProblemType("content-too-large", "The body is too large", 413)
 BATCH_TOO_LARGE = ProblemType("batch-too-large", "The batch has too many items", 413)
+MOTION_TOO_LARGE = ProblemType("motion-too-large", "The motion has too many frames", 413)
 QUERY_TOO_LONG = ProblemType("query-too-long", "The query string is too long", 414)
 UNSUPPORTED_MEDIA_TYPE = ProblemType("unsupported-media-type", "The body must be JSON", 415)
 VALIDATION = ProblemType("validation-error", "The request failed validation", 422)
@@ -67,6 +68,7 @@ PROBLEM_TYPES: tuple[ProblemType, ...] = (
     UNAUTHORIZED,
     CONTENT_TOO_LARGE,
     BATCH_TOO_LARGE,
+    MOTION_TOO_LARGE,
     QUERY_TOO_LONG,
     UNSUPPORTED_MEDIA_TYPE,
     VALIDATION,

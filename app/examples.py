@@ -8,7 +8,10 @@ results are tabulated there. An example that should not answer 200 says so in
 from __future__ import annotations
 
 import copy
+import math
 from typing import Any
+
+import numpy as np
 
 HANGING = {"vertical_deg": -90, "horizontal_deg": 90}
 FORWARD = {"vertical_deg": 0, "horizontal_deg": 90}
@@ -282,5 +285,97 @@ MAX_LOAD_EXAMPLES: dict[str, dict[str, Any]] = {
         "WE3's posture, one hand",
         "The load in the right hand as WE3 has it; strength binds (the knees).",
         {"task": WE3},
+    ),
+}
+
+
+# --- motions (docs/model.md §14) ----------------------------------------------------------------
+
+
+def _lift_flexion_deg(rate_hz: float, still_s: float, move_s: float) -> list[float]:
+    """docs/model.md §14's worked lift: still at trunk flexion 20°, then
+    f = 20 + 70 (1 - cos(π s)) / 2 over ``move_s``, then still at 90°."""
+    n = round((2 * still_s + move_s) * rate_hz) + 1
+    out = []
+    for k in range(n):
+        s = min(max((k / rate_hz - still_s) / move_s, 0.0), 1.0)
+        out.append(20.0 + 70.0 * (1.0 - math.cos(math.pi * s)) / 2.0)
+    return out
+
+
+def _lift_frame(flexion_deg: float, held_kg: float) -> dict[str, Any]:
+    trunk = {"flexion_deg": flexion_deg, "lateral_bend_deg": 0, "axial_rotation_deg": 0}
+    return {
+        "posture": {
+            "trunk": trunk,
+            "right": side(HANGING, HANGING),
+            "left": side(HANGING, HANGING),
+        },
+        "held_mass_kg": {"right": held_kg, "left": held_kg},
+    }
+
+
+WE7_MOTION: dict[str, Any] = {
+    "subject": {"sex": "male", "percentile": 50},
+    "rate_hz": 50.0,
+    "frames": [_lift_frame(f, 7.5) for f in _lift_flexion_deg(50.0, 0.2, 1.0)],
+}
+
+
+def _landmark_motion() -> dict[str, Any]:
+    """WE8's lift (female P50, 5 kg in each hand) given as joint centres in millimetres
+    in a Y-up lab frame, as a motion-capture export gives them (rounded to 0.1 mm)."""
+    from ssp_core.anthropometry import Bodies, from_percentile
+    from ssp_core.landmarks import ANGLES, LANDMARKS, landmarks_of_posture, posture_row
+
+    flexion = _lift_flexion_deg(30.0, 0.3, 0.8)
+    rows = np.array([posture_row(_lift_frame(f, 0)["posture"]) for f in flexion])
+    assert rows.shape[1] == len(ANGLES)
+    stature, mass = from_percentile("female", 50.0)
+    bodies = Bodies(np.full(len(rows), stature), np.full(len(rows), mass))
+    pts = landmarks_of_posture(bodies, rows, up="+y", units="mm")
+    frames = [
+        {
+            "landmarks": {
+                name: [round(float(c), 1) + 0.0 for c in pts[k, j]]
+                for j, name in enumerate(LANDMARKS)
+            },
+            "held_mass_kg": {"right": 5.0, "left": 5.0},
+        }
+        for k in range(len(rows))
+    ]
+    return {
+        "subject": {"sex": "female", "percentile": 50},
+        "rate_hz": 30.0,
+        "smoothing": {"method": "butterworth", "cutoff_hz": 6},
+        "landmark_frame": {"up": "+y", "units": "mm"},
+        "frames": frames,
+    }
+
+
+LANDMARK_MOTION: dict[str, Any] = _landmark_motion()
+WE7_UNSMOOTHED = {**WE7_MOTION, "smoothing": {"method": "none"}}
+TOO_FEW_FRAMES = {**WE7_MOTION, "frames": WE7_MOTION["frames"][:9]}
+
+MOTION_EXAMPLES: dict[str, dict[str, Any]] = {
+    "we7": _example(
+        "WE7: a 15 kg lift from a stoop, 50 Hz",
+        "docs/model.md §14 WE7: male P50 holding 7.5 kg in each hand, still at trunk flexion "
+        "20° for 0.2 s, extending to 90° over 1 s, still for 0.2 s; default smoothing. "
+        "Static L5/S1 peak ≈ 3874 N, dynamic ≈ 4468 N (frame 13), ratio ≈ 1.154.",
+        WE7_MOTION,
+    ),
+    "landmarks": _example(
+        "A lift given by joint centres (mm, Y up), 30 Hz",
+        "WE8's lift (female P50, 5 kg in each hand) as 12 joint centres per frame in a "
+        "Y-up lab frame in millimetres: each frame's posture is derived (docs/model.md §13), "
+        "then smoothed and analysed as any motion.",
+        LANDMARK_MOTION,
+    ),
+    "too_few_frames": _example(
+        "Rejected (422): fewer than 10 frames",
+        "A motion needs at least 10 frames (the zero-lag filter's padding).",
+        TOO_FEW_FRAMES,
+        422,
     ),
 }

@@ -17,13 +17,15 @@ import ssp_core
 from . import docs, errors, openapi
 from .metrics import Metrics
 from .middleware import (
+    MOTION_PATH,
     SINGLE_TASK_PATHS,
     TASK_MAX_BODY_BYTES,
     BodyLimitMiddleware,
     MetricsMiddleware,
     ProblemCORSMiddleware,
+    motion_max_body_bytes,
 )
-from .routes import analyses, health, lowback, reference
+from .routes import analyses, health, lowback, motions, reference
 from .routing import JSONResponse
 from .security import HEADER, ApiKeyGuard, KeyRing, require_api_key
 from .settings import Settings, batch_pool_processes
@@ -126,6 +128,7 @@ def create_app(
     errors.install(app)
     guarded = [Depends(require_api_key), Depends(errors.screen_unknown_fields)]
     app.include_router(analyses.router, dependencies=guarded)
+    app.include_router(motions.router, dependencies=guarded)
     app.include_router(lowback.router, dependencies=guarded)
     app.include_router(reference.router, dependencies=guarded)
     app.include_router(health.router)
@@ -140,7 +143,10 @@ def create_app(
     app.add_middleware(
         BodyLimitMiddleware,
         max_bytes=settings.max_body_bytes,
-        per_path={path: task_bytes for path in SINGLE_TASK_PATHS},
+        per_path={
+            **{path: task_bytes for path in SINGLE_TASK_PATHS},
+            MOTION_PATH: motion_max_body_bytes(settings.motion_max_frames),
+        },
     )
     app.add_middleware(ApiKeyGuard, keys=app.state.api_keys)
     if settings.cors_origins:

@@ -47,6 +47,18 @@ class QueryTooLong(ProblemError):
 # endpoint keeps the service's whole limit (max_body_bytes).
 TASK_MAX_BODY_BYTES = 64 * 1024
 SINGLE_TASK_PATHS = ("/v1/analyses", "/v1/analyses:max-load", "/v1/lowback/l4l5")
+# A motion's frame (a posture or 12 landmarks, hand loads and held masses, as a client
+# writes them) is a few hundred bytes; the body limit of POST /v1/motions is this much a
+# frame of the service's frame limit, plus a task's allowance for the rest.
+MOTION_PATH = "/v1/motions"
+MOTION_FRAME_BYTES = 1024
+
+
+def motion_max_body_bytes(max_frames: int) -> int:
+    """The body limit of POST /v1/motions for a limit of ``max_frames`` frames, bytes."""
+    return max_frames * MOTION_FRAME_BYTES + TASK_MAX_BODY_BYTES
+
+
 # The longest query any operation needs is `fields` naming every path of an analysis,
 # about 5 KiB URL-encoded; a longer one is refused before it is parsed (a long list of
 # bad paths would otherwise be answered by an as long list of errors).

@@ -57,6 +57,7 @@ field by JSON pointer into the request body and what it accepts.
 
 TAGS = [
     {"name": "analyses", "description": "Static strength analysis of tasks."},
+    {"name": "motions", "description": "Lifting motions, frame by frame, static and dynamic."},
     {"name": "low back", "description": "The L4/L5 muscle model on its own."},
     {"name": "reference", "description": "The tables the model uses."},
     {"name": "operations", "description": "Health and metrics."},
@@ -65,7 +66,8 @@ TAGS = [
 RESPONSE_TEXT = {
     400: "Malformed JSON or invalid UTF-8.",
     401: "A valid X-API-Key is required (when the service has keys configured).",
-    413: "The body is over the size limit, or the batch over its item limit.",
+    413: "The body is over the size limit, the batch over its item limit, or the motion "
+    "over its frame limit.",
     414: "The query string is over its size limit.",
     415: "The body is not declared as JSON (Content-Type: application/json).",
     422: "The body failed validation: each bad field is named by JSON pointer.",

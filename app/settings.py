@@ -52,6 +52,13 @@ class Settings(BaseSettings):
     batch_max_items: int = Field(
         default=10_000, ge=1, description="most tasks in one batch request"
     )
+    motion_max_frames: int = Field(
+        default=20_000,
+        ge=10,
+        le=100_000,
+        description="most frames in one motion (POST /v1/motions); its body limit follows "
+        "from it (1 KiB a frame, plus 64 KiB)",
+    )
     batch_processes: int = Field(
         default=0,
         ge=0,

@@ -9,6 +9,8 @@ The public surface:
   :func:`analyze_batch` — many validated tasks through the same array pipeline, each
   quantity an array over the batch, each task's error (if any) in ``errors``.
 - :mod:`ssp_core.encode` — a typed result to the JSON shape of the HTTP API.
+- :class:`Motion` and :func:`analyze_motion` — a lifting motion, frame by frame, static and
+  dynamic (docs/model.md §14); ``encode.motion`` gives its JSON shape.
 - :class:`ParallelAnalyzer` — ``analyze_batch`` over several processes, for large batches.
 - :func:`max_load` — the maximum acceptable hand load of a posture (docs/model.md §17).
 - :func:`l4l5_distribution` — the Schultz L4/L5 muscle model alone.
@@ -28,6 +30,7 @@ from .analysis import (
     warm_up,
 )
 from .errors import FieldError, InvalidInput, SspError
+from .motion import Motion, MotionAnalysis, analyze_motion
 from .parallel import ParallelAnalyzer
 from .results import Analyses
 from .task import (
@@ -54,6 +57,8 @@ __all__ = [
     "InvalidInput",
     "L4L5Load",
     "MaxLoadResult",
+    "Motion",
+    "MotionAnalysis",
     "Options",
     "ParallelAnalyzer",
     "Posture",
@@ -66,6 +71,7 @@ __all__ = [
     "TrunkSize",
     "analyze",
     "analyze_batch",
+    "analyze_motion",
     "encode",
     "l4l5_distribution",
     "max_load",

@@ -16,7 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from . import landmarks as landmarks_mod
 from . import maxload as maxload_mod
+from . import motion as motion_mod
 from . import strength as strength_mod
 from . import summary as summary_mod
 from .balance import STATUSES as BALANCE_STATUSES
@@ -229,3 +231,133 @@ def _take(a: Any, i: int) -> Any:
     if isinstance(a, tuple):
         return a[i : i + 1]
     return type(a)(**{k: _take(getattr(a, k), i) for k in a.__dataclass_fields__})
+
+
+# --- motions (docs/model.md §14) ----------------------------------------------------------------
+
+MOTION_NOT_STILL = {
+    "code": "motion_not_still_at_ends",
+    "message": "a smoothed angle moves faster than {:g} deg/s over the {} of the motion: its "
+    "derivatives there are one-sided and the filter's padding shapes them, so record the "
+    "motion from stillness to stillness",
+}
+#: every warning code a motion can carry (the schema's enum)
+MOTION_WARNING_CODES: tuple[str, ...] = (
+    *WARNING_CODES,
+    *dict.fromkeys(code for code, _, _ in landmarks_mod.FIT_WARNINGS),
+    MOTION_NOT_STILL["code"],
+)
+
+
+def _series(s: motion_mod.SeriesSummary, a: Analyses, time_s: list[float]) -> dict[str, Any]:
+    rows = s.series.tolist()
+    values, frames = s.peak_value.tolist(), s.peak_frame.tolist()
+    low = s.min_ground_vertical_frame
+    return {
+        "series": {
+            **{name: _nums(row) for name, row in zip(motion_mod.PEAKS, rows, strict=True)},
+            "center_of_pressure_m": a.balance.center_of_pressure_m.tolist(),
+            "balance": [BALANCE_STATUSES[k] for k in a.balance.status.tolist()],
+        },
+        "peaks": {
+            name: {"value": _num(v), "frame": k, "time_s": time_s[k]}
+            for name, v, k in zip(motion_mod.PEAKS, values, frames, strict=True)
+        },
+        "minima": {
+            "ground_vertical_n": {
+                "value": s.min_ground_vertical_n,
+                "frame": low,
+                "time_s": time_s[low],
+            }
+        },
+        "time_above_action_limit_s": s.time_above_action_limit_s,
+        "cumulative_l5s1_compression_ns": s.cumulative_l5s1_compression_ns,
+        "verdict": {"l5s1": _verdict(s.verdict_l5s1), "l4l5": _verdict(s.verdict_l4l5)},
+        "worst_balance": BALANCE_STATUSES[s.worst_balance],
+    }
+
+
+def _ratio(dynamic: float, static: float) -> float | None:
+    r = dynamic / static if static else math.nan
+    return _num(r)
+
+
+class _Groups:
+    """Warnings grouped by (code, field): the first frame's message, the first and last frame."""
+
+    def __init__(self) -> None:
+        self.items: dict[tuple[str, str], dict[str, Any]] = {}
+
+    def add(self, w: dict[str, str], frame: int) -> None:
+        key = (w["code"], w["field"])
+        item = self.items.get(key)
+        if item is None:
+            self.items[key] = {**w, "frames": [frame, frame]}
+        else:
+            fr = item["frames"]
+            fr[0], fr[1] = min(fr[0], frame), max(fr[1], frame)
+
+    def add_columns(self, flags: np.ndarray, items: Sequence[dict[str, str]], frames: Any) -> None:
+        """Columns of a flag matrix (frames x warnings), one warning item per column."""
+        for col in np.flatnonzero(flags.any(axis=0)).tolist():
+            hit = np.asarray(frames)[np.flatnonzero(flags[:, col])]
+            self.add(items[col], int(hit.min()))
+            self.add(items[col], int(hit.max()))
+
+
+def _motion_warnings(m: motion_mod.MotionAnalysis) -> list[dict[str, Any]]:
+    g = _Groups()
+    n = len(m)
+    every = np.arange(n)
+    s, d = m.static, m.dynamic
+    g.add_columns(s.warnings, WARNING_ITEMS, every)
+    # strength outside its tables' angles: the posture decides, the same in both series
+    for i in np.flatnonzero(s.strength.out_of_range.any(axis=1)).tolist():
+        for w in strength_mod.out_of_range_warnings(s.strength, i):
+            g.add(w, i)
+    sagittal = s.sagittal_warning | d.sagittal_warning
+    g.add_columns(sagittal[:, None], [dict(summary_mod.SAGITTAL_WARNING)], every)
+    if len(m.landmark_frames):
+        g.add_columns(m.fit_flags, landmarks_mod.FIT_WARNING_ITEMS, m.landmark_frames)
+    k = motion_mod.K.MOTION_END_FRAMES
+    speed = motion_mod.K.WARN_MOTION_END_SPEED_DEG_PER_S
+    for moving, where, first in zip(m.not_still, ("start", "end"), (0, n - k), strict=True):
+        if moving:
+            g.add(
+                {
+                    "code": MOTION_NOT_STILL["code"],
+                    "message": MOTION_NOT_STILL["message"].format(speed, where),
+                    "field": f"/frames/{first}",
+                },
+                first,
+            )
+            g.add({"code": MOTION_NOT_STILL["code"], "field": f"/frames/{first}"}, first + k - 1)
+    return list(g.items.values())
+
+
+def motion(m: motion_mod.MotionAnalysis, include_frames: bool = False) -> dict[str, Any]:
+    """The answer of ``POST /v1/motions``; ``include_frames`` adds ``frames_detail``, each
+    frame's static and dynamic analysis in the shape of ``POST /v1/analyses``."""
+    time_s = m.time_s.tolist()
+    s, d = m.static_summary, m.dynamic_summary
+    sv, dv = s.peak_value.tolist(), d.peak_value.tolist()
+    peak = dict(zip(motion_mod.PEAKS, zip(dv, sv, strict=True), strict=True))
+    out: dict[str, Any] = {
+        "frames": len(m),
+        "rate_hz": m.rate_hz,
+        "smoothing": {"method": "none"}
+        if m.cutoff_hz is None
+        else {"method": "butterworth", "cutoff_hz": m.cutoff_hz},
+        "time_s": time_s,
+        "postures": [landmarks_mod.posture_dict(row) for row in m.angles_deg],
+        "static": _series(s, m.static, time_s),
+        "dynamic": _series(d, m.dynamic, time_s),
+        "peak_ratio": {ratio: _ratio(*peak[f"{ratio}_n"]) for ratio in motion_mod.RATIOS},
+        "warnings": _motion_warnings(m),
+    }
+    if include_frames:
+        static_items, dynamic_items = analyses(m.static), analyses(m.dynamic)
+        out["frames_detail"] = [
+            {"static": a, "dynamic": b} for a, b in zip(static_items, dynamic_items, strict=True)
+        ]
+    return out

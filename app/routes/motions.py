@@ -1,0 +1,67 @@
+"""POST /v1/motions: a lifting motion, frame by frame, static and dynamic (docs/model.md §14)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from fastapi import APIRouter, Body, Query, Request, Response
+
+import ssp_core
+from ssp_core.motion import Motion
+
+from .. import motion_schemas
+from ..compute import run_core, settings_of
+from ..errors import MOTION_TOO_LARGE, ProblemError, field_error
+from ..examples import MOTION_EXAMPLES
+from ..metrics import Metrics
+from ..openapi import problem_responses
+from ..routing import JSONResponse, Route
+
+router = APIRouter(prefix="/v1", tags=["motions"], route_class=Route)
+
+INCLUDE_TEXT = "`frames` adds `frames_detail`: each frame's static and dynamic analysis in full."
+
+
+def motion_json(motion: Motion, include_frames: bool) -> dict[str, Any]:
+    """The motion's analysis in the JSON shape (InvalidInput naming the frames that fail)."""
+    return ssp_core.encode.motion(ssp_core.analyze_motion(motion), include_frames)
+
+
+@router.post(
+    "/motions",
+    response_model=motion_schemas.MotionResponse,
+    summary="Analyse a lifting motion",
+    response_description="The static and dynamic series, their peaks and verdicts.",
+    responses=problem_responses(400, 401, 413, 415, 422, 503, path="/v1/motions"),
+)
+async def analyze_motion(
+    request: Request,
+    motion: Annotated[Motion, Body(openapi_examples=MOTION_EXAMPLES)],
+    include: Annotated[Literal["frames"] | None, Query(description=INCLUDE_TEXT)] = None,
+) -> Response:
+    """A lift as it is recorded: frames (postures or landmarks) at a constant rate,
+    smoothed, each analysed statically and with its inertial loads (d'Alembert: -m a at
+    each segment's centre of mass, the segments' inertial moments, the held objects'
+    inertia at the grips).
+
+    Fewer than 10 frames, a cut-off at or above half the rate, or a frame that cannot be
+    analysed (landmarks that give no posture, loads or accelerations that lift the
+    subject off the ground) is a 422 naming the frame (`/frames/k/…`); more frames than
+    the service's limit (20 000 by default) is a 413.
+    """
+    limit = settings_of(request).motion_max_frames
+    n = len(motion.frames)
+    if n > limit:
+        raise ProblemError(
+            MOTION_TOO_LARGE,
+            f"the motion has {n} frames; the limit is {limit}",
+            [field_error("/frames", f"has {n} frames", f"at most {limit} frames")],
+        )
+    metrics: Metrics = request.app.state.metrics
+    try:
+        result = await run_core(request, motion_json, motion, include == "frames")
+    except ssp_core.InvalidInput:
+        metrics.count_analyses(ok=0, invalid=1)
+        raise
+    metrics.count_analyses(ok=2 * n, invalid=0)
+    return JSONResponse(result)
