@@ -47,7 +47,8 @@ class Peak(ResponseModel):
 
 
 if TYPE_CHECKING:
-    Series = Peaks = ResponseModel
+    Series = ResponseModel
+    Peaks = ResponseModel
 else:
     Series = create_model(
         "MotionSeries",
