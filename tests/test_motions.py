@@ -331,10 +331,20 @@ def test_unsmoothed_frame_is_the_task_of_that_frame(seed, k) -> None:
     got = _numbers(ssp_core.encode.analysis(r.static, k))
     want = _numbers(ssp_core.encode.analysis(ssp_core.analyze(_frame_task(m, k))))
     assert got.keys() == want.keys()
-    scale = {p: max(abs(v), 1.0) for p, v in want.items()}
-    bad = {p: (got[p], v) for p, v in want.items() if abs(got[p] - v) > 1e-12 * scale[p] * 10}
-    # the L4/L5 programs solve to the solver's tolerance, identically for identical inputs
-    assert not bad, list(bad.items())[:5]
+    assert not _differences(got, want)
+
+
+def _differences(got: dict[str, float], want: dict[str, float]) -> dict[str, Any]:
+    """The numbers that differ by more than 1e-12 of max(|value|, 1). The task's hand load
+    is the motion's load plus the held weight written as (magnitude, e, a), which rounds
+    in the last bit; the L4/L5 programs' muscle forces move with that bit up to the
+    solver's tolerance (seen: 1e-12 N on a 0.006 N muscle), so they get 1e-9."""
+    bad = {}
+    for p, v in want.items():
+        tol = 1e-9 if "/muscles_n/" in p else 1e-12
+        if abs(got[p] - v) > tol * max(abs(v), 1.0):
+            bad[p] = (got[p], v)
+    return bad
 
 
 def test_unsmoothed_frame_is_post_analyses_of_that_frame(client) -> None:
@@ -345,7 +355,7 @@ def test_unsmoothed_frame_is_post_analyses_of_that_frame(client) -> None:
         single = client.post("/v1/analyses", json=_frame_task(m, k)).json()
         got, want = _numbers(r.json()["frames_detail"][k]["static"]), _numbers(single)
         assert got.keys() == want.keys()
-        assert all(abs(got[p] - v) <= 1e-11 * max(abs(v), 1.0) for p, v in want.items())
+        assert not _differences(got, want)
 
 
 @settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])

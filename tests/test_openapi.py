@@ -80,6 +80,7 @@ def test_operation_ids_are_clean():
             "analyze_task",
             "analyze_batch",
             "max_load",
+            "analyze_motion",
             "l4l5_distribution",
             "get_populations",
             "livez",

@@ -46,6 +46,7 @@ BODIES: dict[str, Any] = {
     "/v1/analyses:batch": {"items": [examples.WE1]},
     "/v1/lowback/l4l5": examples.L4L5_EXAMPLES["api"]["value"],
     "/v1/analyses:max-load": examples.MAX_LOAD_EXAMPLES["we2"]["value"],
+    "/v1/motions": examples.MOTION_EXAMPLES["we7"]["value"],
 }
 OPEN = [
     "/livez",
@@ -332,6 +333,7 @@ def _boom(*_a: Any, **_k: Any) -> Any:
         ("POST", "/v1/analyses", (ssp_core, "analyze")),
         ("POST", "/v1/lowback/l4l5", (ssp_core, "l4l5_distribution")),
         ("POST", "/v1/analyses:max-load", (ssp_core, "max_load")),
+        ("POST", "/v1/motions", (ssp_core, "analyze_motion")),
         ("GET", "/v1/populations", (ssp_core, "reference_tables")),
         ("POST", "/v1/analyses:batch", None),  # the app's analyzer, below
         ("GET", "/metrics", None),
