@@ -38,7 +38,7 @@ Choices where docs/model.md §14 leaves room:
 from __future__ import annotations
 
 import typing
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal, NamedTuple
 
@@ -605,12 +605,32 @@ def _lift_off(static: Analyses, dynamic: Analyses) -> InvalidInput | None:
     return InvalidInput.of(errors[:K_MAX_ERRORS], kind="task", raised=len(errors))
 
 
-def analyze_motion(motion: Motion | Mapping[str, Any]) -> MotionAnalysis:
-    """The static and dynamic analysis of every frame of a motion (docs/model.md §14).
+class Prepared(NamedTuple):
+    """A motion ready for its analyses: everything before §14.5, over every frame.
 
-    A dict in the JSON shape of ``POST /v1/motions`` is validated first. Raises
-    :class:`InvalidInput` naming the frames that cannot be analysed (``/frames/k/…``).
+    ``inputs`` the pipeline's arrays of every frame (the smoothed postures); ``static_hands_n``
+    and ``dynamic_hands_n`` (n, 2, 3) the hand forces of each analysis; ``inertial`` the
+    loads the dynamic one adds.
     """
+
+    motion: Motion
+    task: Task
+    cutoff_hz: float | None
+    frames: FrameInputs
+    angles_deg: np.ndarray
+    inputs: Any
+    static_hands_n: np.ndarray
+    dynamic_hands_n: np.ndarray
+    inertial: InertialLoads
+
+    def __len__(self) -> int:
+        return self.angles_deg.shape[0]
+
+
+def prepare(motion: Motion | Mapping[str, Any]) -> Prepared:
+    """Validation, the frames' postures (§13 for landmark frames), smoothing (§14.1),
+    kinematics (§14.2) and the inertial loads (§14.3-4) of a motion. Raises
+    :class:`InvalidInput` naming the bad fields or landmark frames."""
     m = Motion.from_dict(motion)
     task = m.task()
     one = analysis_mod._stack([task])
@@ -621,36 +641,122 @@ def analyze_motion(motion: Motion | Mapping[str, Any]) -> MotionAnalysis:
     angles = smooth(fr.angles_deg, m.rate_hz, cutoff)
     post = landmarks.posture_arrays(angles)
     base = _repeat(one, n)
-    inputs = base._replace(posture=post)
     # a held object weighs m g straight down at its grip (static and dynamic)
     hands = fr.hand_force_n.copy()
     hands[..., 2] -= fr.held_mass_kg * K.G_M_PER_S2
-    static = _run(task, inputs, hands)
-    link = linkage.build(base.bodies, post)
-    kin = kinematics(link, post, m.rate_hz)
+    kin = kinematics(linkage.build(base.bodies, post), post, m.rate_hz)
     inertial = inertial_loads(task.subject.sex, mass, stature, kin, fr.held_mass_kg)
-    dynamic = _run(
-        task,
-        inputs,
-        hands + inertial.grip_force_n,
-        inertial.segment_force_n,
-        inertial.segment_moment_nm,
+    return Prepared(
+        motion=m,
+        task=task,
+        cutoff_hz=cutoff,
+        frames=fr,
+        angles_deg=angles,
+        inputs=base._replace(posture=post),
+        static_hands_n=hands,
+        dynamic_hands_n=hands + inertial.grip_force_n,
+        inertial=inertial,
     )
+
+
+class Block(NamedTuple):
+    """A few consecutive frames' numbers for both analyses: the unit a pool process gets."""
+
+    inputs: Any
+    static_hands_n: np.ndarray
+    dynamic_hands_n: np.ndarray
+    segment_force_n: np.ndarray
+    segment_moment_nm: np.ndarray
+
+
+#: frames per Block: small enough that a pool (ParallelAnalyzer, which shares out items
+#: from 200 on) takes motions from 800 frames, large enough that pickling stays cheap
+BLOCK_FRAMES = 4
+
+
+def blocks(p: Prepared) -> list[Block]:
+    """The frames in blocks of BLOCK_FRAMES, in order (for :func:`analyze_blocks`)."""
+    n = len(p)
+    out = []
+    for start in range(0, n, BLOCK_FRAMES):
+        s = slice(start, min(n, start + BLOCK_FRAMES))
+        out.append(
+            Block(
+                _slice(p.inputs, s),
+                p.static_hands_n[s],
+                p.dynamic_hands_n[s],
+                p.inertial.segment_force_n[s],
+                p.inertial.segment_moment_nm[s],
+            )
+        )
+    return out
+
+
+def _join(parts: Sequence[Any]) -> Any:
+    """Nested NamedTuples of arrays joined along the frame axis."""
+    first = parts[0]
+    if isinstance(first, np.ndarray):
+        return np.concatenate(parts)
+    return type(first)(*(_join([q[k] for q in parts]) for k in range(len(first))))
+
+
+def analyze_blocks(
+    task: Task, _offset: int, chunk: Sequence[Block]
+) -> list[tuple[Analyses, Analyses]]:
+    """The static and the dynamic analysis (§14.5) of consecutive blocks, as one pair of
+    batches; a pool process runs this (``ParallelAnalyzer.map_chunks``)."""
+    b = typing.cast(Block, _join(chunk)) if len(chunk) > 1 else chunk[0]
+    static = _run(task, b.inputs, b.static_hands_n)
+    dynamic = _run(task, b.inputs, b.dynamic_hands_n, b.segment_force_n, b.segment_moment_nm)
+    return [(static, dynamic)]
+
+
+def finish(p: Prepared, parts: Sequence[tuple[Analyses, Analyses]]) -> MotionAnalysis:
+    """The analyses of every block (in order) joined and summarised (§14.6); raises
+    :class:`InvalidInput` naming every frame that lifts off."""
+    if len(parts) == 1:
+        static, dynamic = parts[0]
+    else:
+        static = typing.cast(Analyses, analysis_mod._concat([a for a, _ in parts]))
+        dynamic = typing.cast(Analyses, analysis_mod._concat([b for _, b in parts]))
     error = _lift_off(static, dynamic)
     if error is not None:
         raise error
+    rate = p.motion.rate_hz
     return MotionAnalysis(
-        rate_hz=m.rate_hz,
-        cutoff_hz=cutoff,
-        time_s=np.arange(n) / m.rate_hz,
-        angles_deg=angles,
+        rate_hz=rate,
+        cutoff_hz=p.cutoff_hz,
+        time_s=np.arange(len(p)) / rate,
+        angles_deg=p.angles_deg,
         static=static,
         dynamic=dynamic,
-        static_summary=summarize(static, m.rate_hz),
-        dynamic_summary=summarize(dynamic, m.rate_hz),
-        landmark_frames=fr.landmark_frames,
-        fit_flags=fr.fit_flags,
-        not_still=not_still_at_ends(angles, m.rate_hz),
+        static_summary=summarize(static, rate),
+        dynamic_summary=summarize(dynamic, rate),
+        landmark_frames=p.frames.landmark_frames,
+        fit_flags=p.frames.fit_flags,
+        not_still=not_still_at_ends(p.angles_deg, rate),
+    )
+
+
+def analyze_motion(motion: Motion | Mapping[str, Any]) -> MotionAnalysis:
+    """The static and dynamic analysis of every frame of a motion (docs/model.md §14), in
+    this process: :func:`prepare`, the analyses of every frame, :func:`finish`.
+
+    A dict in the JSON shape of ``POST /v1/motions`` is validated first. Raises
+    :class:`InvalidInput` naming the frames that cannot be analysed (``/frames/k/…``).
+    """
+    p = prepare(motion)
+    return finish(p, analyze_blocks(p.task, 0, [whole(p)]))
+
+
+def whole(p: Prepared) -> Block:
+    """Every frame as one block (for an analysis in this process)."""
+    return Block(
+        p.inputs,
+        p.static_hands_n,
+        p.dynamic_hands_n,
+        p.inertial.segment_force_n,
+        p.inertial.segment_moment_nm,
     )
 
 
@@ -661,6 +767,12 @@ __all__ = [
     "Motion",
     "MotionAnalysis",
     "NoSmoothing",
+    "Prepared",
     "Smoothing",
+    "analyze_blocks",
     "analyze_motion",
+    "blocks",
+    "finish",
+    "prepare",
+    "whole",
 ]

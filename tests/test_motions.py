@@ -509,3 +509,18 @@ def test_warnings_are_grouped_with_their_frames(client) -> None:
     assert bend[0]["field"] == "/posture/trunk/lateral_bend_deg"
     ends = {x["field"]: x["frames"] for x in w if x["code"] == "motion_not_still_at_ends"}
     assert ends == {"/frames/0": [0, 2], "/frames/68": [68, 70]}
+
+
+def test_a_long_motion_in_the_worker_processes_answers_as_in_process(make_client) -> None:
+    """From 800 frames the frames' analyses go to the batch processes in blocks; the answer
+    is the in-process one (1e-12)."""
+    m = _we7()
+    m["frames"] += [copy.deepcopy(m["frames"][-1]) for _ in range(830 - len(m["frames"]))]
+    c = make_client(batch_processes=2)
+    assert not c.app.state.analyzer.runs_here(-(-830 // ssp_core.motion.BLOCK_FRAMES))
+    r = c.post("/v1/motions", json=m)
+    assert r.status_code == 200, r.text[:300]
+    got = _numbers(r.json())
+    want = _numbers(ssp_core.encode.motion(ssp_core.analyze_motion(m)))
+    assert got.keys() == want.keys()
+    assert not _differences(got, want)

@@ -333,7 +333,7 @@ def _boom(*_a: Any, **_k: Any) -> Any:
         ("POST", "/v1/analyses", (ssp_core, "analyze")),
         ("POST", "/v1/lowback/l4l5", (ssp_core, "l4l5_distribution")),
         ("POST", "/v1/analyses:max-load", (ssp_core, "max_load")),
-        ("POST", "/v1/motions", (ssp_core, "analyze_motion")),
+        ("POST", "/v1/motions", (ssp_core.motion, "prepare")),
         ("GET", "/v1/populations", (ssp_core, "reference_tables")),
         ("POST", "/v1/analyses:batch", None),  # the app's analyzer, below
         ("GET", "/metrics", None),

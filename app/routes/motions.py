@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Body, Query, Request, Response
 
 import ssp_core
+from ssp_core import motion as motion_mod
 from ssp_core.motion import Motion
 
 from .. import motion_schemas
-from ..compute import run_core, settings_of
+from ..compute import await_within_timeout, run_core, settings_of
 from ..errors import MOTION_TOO_LARGE, ProblemError, field_error
 from ..examples import MOTION_EXAMPLES
 from ..metrics import Metrics
@@ -22,9 +24,17 @@ router = APIRouter(prefix="/v1", tags=["motions"], route_class=Route)
 INCLUDE_TEXT = "`frames` adds `frames_detail`: each frame's static and dynamic analysis in full."
 
 
-def motion_json(motion: Motion, include_frames: bool) -> dict[str, Any]:
-    """The motion's analysis in the JSON shape (InvalidInput naming the frames that fail)."""
-    return ssp_core.encode.motion(ssp_core.analyze_motion(motion), include_frames)
+def _here(prep: motion_mod.Prepared, include_frames: bool) -> dict[str, Any]:
+    """Every frame's analyses in this process, summarised and encoded."""
+    parts = motion_mod.analyze_blocks(prep.task, 0, [motion_mod.whole(prep)])
+    return ssp_core.encode.motion(motion_mod.finish(prep, parts), include_frames)
+
+
+def _joined(
+    prep: motion_mod.Prepared, parts: list[tuple[Any, Any]], include_frames: bool
+) -> dict[str, Any]:
+    """The pool's analyses of the blocks, summarised and encoded."""
+    return ssp_core.encode.motion(motion_mod.finish(prep, parts), include_frames)
 
 
 @router.post(
@@ -58,8 +68,21 @@ async def analyze_motion(
             [field_error("/frames", f"has {n} frames", f"at most {limit} frames")],
         )
     metrics: Metrics = request.app.state.metrics
+    analyzer: ssp_core.ParallelAnalyzer = request.app.state.analyzer
+    detail = include == "frames"
     try:
-        result = await run_core(request, motion_json, motion, include == "frames")
+        # smoothing and kinematics over the whole series, here (they are cheap); the
+        # frames' analyses in the worker processes when the motion is long enough to pay
+        prep = await run_core(request, motion_mod.prepare, motion)
+        n_blocks = -(-n // motion_mod.BLOCK_FRAMES)
+        if analyzer.runs_here(n_blocks):
+            result = await run_core(request, _here, prep, detail)
+        else:
+            work = functools.partial(motion_mod.analyze_blocks, prep.task)
+            parts = await await_within_timeout(
+                request, analyzer.map_chunks_async(work, motion_mod.blocks(prep))
+            )
+            result = await run_core(request, _joined, prep, parts, detail)
     except ssp_core.InvalidInput:
         metrics.count_analyses(ok=0, invalid=1)
         raise
