@@ -111,8 +111,9 @@ class Butterworth(RequestModel):
     method: Literal["butterworth"] = Field(description="Butterworth, forward and backward.")
     cutoff_hz: float = Field(
         default=K.BUTTERWORTH_CUTOFF_DEFAULT_HZ,
-        gt=0,
-        description="Cut-off frequency; above 0 and below half the rate (rate_hz / 2) [Hz].",
+        ge=K.BUTTERWORTH_CUTOFF_MIN_HZ,
+        description=f"Cut-off frequency; at least {_fmt(K.BUTTERWORTH_CUTOFF_MIN_HZ)} and below "
+        "half the rate (rate_hz / 2) [Hz].",
         json_schema_extra={"x-unit": "Hz"},
     )
 
@@ -180,7 +181,8 @@ class Motion(RequestModel):
                 f"{_fmt(s.cutoff_hz)} Hz is not below half the rate ({_fmt(nyquist_hz)} Hz)",
                 {
                     "field": ("smoothing", "cutoff_hz"),
-                    "accepted": f"a number above 0 and below {_fmt(nyquist_hz)} Hz "
+                    "accepted": f"a number from {_fmt(K.BUTTERWORTH_CUTOFF_MIN_HZ)} to below "
+                    f"{_fmt(nyquist_hz)} Hz "
                     "(half of rate_hz)",
                 },
             )

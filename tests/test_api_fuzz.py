@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ from tests.conftest import READY_TIMEOUT_S
 FUZZ = settings(
     max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
-ENDPOINTS = ("/v1/analyses", "/v1/analyses:batch", "/v1/lowback/l4l5")
+ENDPOINTS = ("/v1/analyses", "/v1/analyses:batch", "/v1/lowback/l4l5", "/v1/motions")
 
 json_values = st.recursive(
     st.none()
@@ -172,6 +173,32 @@ def valid_tasks_are_analysed(ctx, response, case) -> bool | None:
     return True
 
 
+# A motion valid by the schema can still break a rule that spans fields (a cut-off at or
+# above half the rate, the options' rules above), give landmarks that make no posture
+# (§13), or move so that a frame lifts off (random frames at random rates accelerate
+# wildly): each a 422 naming it.
+# A frame needs exactly one of posture and landmarks (`/frames/k/posture`), which the schema
+# says in words only.
+MOTION_FRAME_ERROR = re.compile(r"^/frames/\d+(/hand_loads|/posture|/landmarks/.*)?$")
+
+
+def valid_motions_are_analysed(ctx, response, case) -> bool | None:
+    """positive_data_acceptance for POST /v1/motions: a motion valid by the schema is
+    analysed, or its 422 names only the cut-off or frames (landmarks, lift-off)."""
+    if case.meta is None or not case.meta.generation.mode.is_positive:
+        return None
+    if 200 <= response.status_code < 300:
+        return True
+    assert response.status_code == 422, (response.status_code, response.text[:500])
+    for pointer, kind in _problem_pointers(response):
+        assert (
+            pointer == "/smoothing/cutoff_hz"
+            or MOTION_FRAME_ERROR.match(pointer)
+            or (pointer, kind) in CROSS_FIELD_RULES  # the options' own (a task's)
+        ), pointer
+    return True
+
+
 def invalid_batches_are_refused_or_answered_item_by_item(ctx, response, case) -> bool | None:
     """negative_data_rejection for POST /v1/analyses:batch. An invalid envelope or `fields`
     is a 4xx for the whole call; an invalid task inside `items` is, by design (API.md), that
@@ -200,6 +227,8 @@ def test_schema_generated_requests_conform(case):
         assert fuzz_schema.app.state.readiness.ready.wait(READY_TIMEOUT_S)
     if case.operation.label in ("POST /v1/analyses", "POST /v1/analyses:max-load"):
         excluded, extra = [checks.positive_data_acceptance], [valid_tasks_are_analysed]
+    elif case.operation.label == "POST /v1/motions":
+        excluded, extra = [checks.positive_data_acceptance], [valid_motions_are_analysed]
     elif case.operation.label == "POST /v1/analyses:batch":
         excluded = [checks.negative_data_rejection]
         extra = [invalid_batches_are_refused_or_answered_item_by_item]

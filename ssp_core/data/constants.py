@@ -137,6 +137,10 @@ HELD_MASS_RANGE_KG = (0.0, 100.0)  # docs/model.md §14: an object held in one h
 # of Human Movement, 4th ed. 2009, §3.4.4)
 BUTTERWORTH_ORDER = 2
 BUTTERWORTH_CUTOFF_DEFAULT_HZ = 6.0
+# docs/model.md §14.1 asks only 0 < cutoff; a cut-off this low (a 100 s period, far
+# slower than any lift) is the least taken, because a cut-off of a few 1e-300 Hz
+# underflows to 0 in the normalised frequency and leaves no filter to design
+BUTTERWORTH_CUTOFF_MIN_HZ = 0.01
 # docs/model.md §14.2: motion_not_still_at_ends when a smoothed angle moves faster than
 # 30 deg/s over the first or the last 3 frames (the derivatives there are one-sided)
 WARN_MOTION_END_SPEED_DEG_PER_S = 30.0
