@@ -172,7 +172,9 @@ def _rel(a: np.ndarray, b: np.ndarray, scale: float) -> float:
 )
 def test_constant_posture_dynamic_is_static(seed, n, rate, smoothing) -> None:
     """Every frame the same posture: nothing accelerates, the dynamic analysis is the
-    static one (1e-9 relative)."""
+    static one (1e-9 relative to each quantity's size: smoothing a constant leaves
+    rounding, ~1e-14°, that the second differences turn into ~1e-10 N at 240 Hz, so a
+    small component of a vector is compared against the vector)."""
     m = _random_motion(seed, n, rate, smoothing)
     m["frames"] = [copy.deepcopy(m["frames"][0]) for _ in range(n)]
     r = ssp_core.analyze_motion(m)
@@ -182,11 +184,11 @@ def test_constant_posture_dynamic_is_static(seed, n, rate, smoothing) -> None:
     assert (
         _rel(d.joint_moment_nm, s.joint_moment_nm, float(np.max(np.abs(s.joint_moment_nm)))) < 1e-9
     )
-    for a, b in (
-        (d.l5s1.compression_n, s.l5s1.compression_n),
-        (d.ground.reaction_n, s.ground.reaction_n),
-    ):
-        assert np.allclose(a, b, rtol=1e-9, atol=0)
+    assert np.allclose(d.l5s1.compression_n, s.l5s1.compression_n, rtol=1e-9, atol=0)
+    R = s.ground.reaction_n
+    assert np.all(
+        np.linalg.norm(d.ground.reaction_n - R, axis=1) <= 1e-9 * np.linalg.norm(R, axis=1)
+    )
     assert np.allclose(
         r.dynamic_summary.peak_value[[0, 3]], r.static_summary.peak_value[[0, 3]], rtol=1e-9
     )
