@@ -526,3 +526,14 @@ def test_a_long_motion_in_the_worker_processes_answers_as_in_process(make_client
     want = _numbers(ssp_core.encode.motion(ssp_core.analyze_motion(m)))
     assert got.keys() == want.keys()
     assert not _differences(got, want)
+
+
+def test_frames_detail_is_offered_up_to_its_limit(client, problem, monkeypatch) -> None:
+    from app.routes import motions as route
+
+    monkeypatch.setattr(route, "DETAIL_MAX_FRAMES", 11)
+    m = _we7()
+    m["frames"] = m["frames"][:12]
+    body = problem(client.post("/v1/motions?include=frames", json=m), 413, "motion-too-large")
+    assert _only(body)["parameter"] == "include"
+    assert client.post("/v1/motions", json=m).status_code == 200

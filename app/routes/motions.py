@@ -21,7 +21,14 @@ from ..routing import JSONResponse, Route
 
 router = APIRouter(prefix="/v1", tags=["motions"], route_class=Route)
 
-INCLUDE_TEXT = "`frames` adds `frames_detail`: each frame's static and dynamic analysis in full."
+# Each frame's two full analyses are about 18 KB of JSON (and ten times that as Python
+# objects while the answer is built): frames_detail is offered for motions up to this
+# long, about 37 MB; a longer motion gets its series, which carry the per-frame numbers.
+DETAIL_MAX_FRAMES = 2000
+INCLUDE_TEXT = (
+    "`frames` adds `frames_detail`: each frame's static and dynamic analysis in full "
+    f"(for motions of at most {DETAIL_MAX_FRAMES} frames; a longer one is a 413)."
+)
 
 
 def _here(prep: motion_mod.Prepared, include_frames: bool) -> dict[str, Any]:
@@ -57,7 +64,8 @@ async def analyze_motion(
     Fewer than 10 frames, a cut-off at or above half the rate, or a frame that cannot be
     analysed (landmarks that give no posture, loads or accelerations that lift the
     subject off the ground) is a 422 naming the frame (`/frames/k/…`); more frames than
-    the service's limit (20 000 by default) is a 413.
+    the service's limit (20 000 by default), or `include=frames` for more than 2 000
+    frames, is a 413.
     """
     limit = settings_of(request).motion_max_frames
     n = len(motion.frames)
@@ -67,9 +75,22 @@ async def analyze_motion(
             f"the motion has {n} frames; the limit is {limit}",
             [field_error("/frames", f"has {n} frames", f"at most {limit} frames")],
         )
+    detail = include == "frames"
+    if detail and n > DETAIL_MAX_FRAMES:
+        raise ProblemError(
+            MOTION_TOO_LARGE,
+            f"frames_detail is offered for at most {DETAIL_MAX_FRAMES} frames; the motion has {n}",
+            [
+                field_error(
+                    None,
+                    f"include=frames for {n} frames",
+                    f"at most {DETAIL_MAX_FRAMES} frames with include=frames",
+                    parameter="include",
+                )
+            ],
+        )
     metrics: Metrics = request.app.state.metrics
     analyzer: ssp_core.ParallelAnalyzer = request.app.state.analyzer
-    detail = include == "frames"
     try:
         # smoothing and kinematics over the whole series, here (they are cheap); the
         # frames' analyses in the worker processes when the motion is long enough to pay
