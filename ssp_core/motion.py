@@ -59,8 +59,8 @@ from .posture import LEFT, RIGHT
 from .results import Analyses
 from .statics import WEIGHT_FRACTION
 from .task import HandLoads, Options, Posture, RequestModel, Subject, Task, quantity
+from .validation import MAX_FIELD_ERRORS, validate
 from .validation import fmt as _fmt
-from .validation import validate
 from .vec import cross, norm
 
 # --- input models --------------------------------------------------------------------------
@@ -96,10 +96,10 @@ class Frame(RequestModel):
     @model_validator(mode="after")
     def _one_posture(self) -> Frame:
         if (self.posture is None) == (self.landmarks is None):
-            given = "both" if self.posture is not None else "neither"
+            both = self.posture is not None
             raise PydanticCustomError(
                 "frame_form",
-                f"give posture or landmarks, not {given}",
+                "give posture or landmarks, not both" if both else "give posture or landmarks",
                 {"field": "posture", "accepted": "exactly one of posture and landmarks"},
             )
         return self
@@ -284,7 +284,7 @@ def frame_inputs(m: Motion, stature_m: float) -> FrameInputs:
             if e is not None:
                 errors += e.under(f"/frames/{k}").errors
         if errors:
-            raise InvalidInput.of(errors[:K_MAX_ERRORS], kind="validation", raised=len(errors))
+            raise InvalidInput.of(errors[:MAX_FIELD_ERRORS], kind="validation", raised=len(errors))
         angles[by_landmarks] = derived.angles_deg
         fit_flags = landmarks.fit_report(derived.body, stature_m).flags
     nums = np.array([_load_numbers(f) for f in frames], dtype=float).reshape(n, 8)
@@ -302,9 +302,6 @@ def frame_inputs(m: Motion, stature_m: float) -> FrameInputs:
         landmark_frames=np.array(by_landmarks, dtype=int),
         fit_flags=fit_flags,
     )
-
-
-K_MAX_ERRORS = 50  # as many frames' errors as the validator lists fields
 
 
 def arm_angles(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -604,7 +601,7 @@ def _lift_off(static: Analyses, dynamic: Analyses) -> InvalidInput | None:
         )
     if not errors:
         return None
-    return InvalidInput.of(errors[:K_MAX_ERRORS], kind="task", raised=len(errors))
+    return InvalidInput.of(errors[:MAX_FIELD_ERRORS], kind="task", raised=len(errors))
 
 
 class Prepared(NamedTuple):
