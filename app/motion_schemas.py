@@ -73,8 +73,8 @@ else:
 
 
 class Minima(ResponseModel):
-    ground_vertical_n: Peak = Field(
-        description="The least vertical ground reaction (the unloading of a lift)."
+    ground_vertical_n: float = measured(
+        "N", "The least vertical ground reaction over the frames (the unloading of a lift)."
     )
 
 
@@ -92,7 +92,7 @@ class MotionSeriesSummary(ResponseModel):
 
     series: Series
     peaks: Peaks
-    minima: Minima
+    min: Minima
     time_above_action_limit_s: float = measured(
         "s", "Time with L5/S1 compression at or above the action limit (frames / rate)."
     )

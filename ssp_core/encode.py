@@ -252,7 +252,6 @@ MOTION_WARNING_CODES: tuple[str, ...] = (
 def _series(s: motion_mod.SeriesSummary, a: Analyses, time_s: list[float]) -> dict[str, Any]:
     rows = s.series.tolist()
     values, frames = s.peak_value.tolist(), s.peak_frame.tolist()
-    low = s.min_ground_vertical_frame
     return {
         "series": {
             **{name: _nums(row) for name, row in zip(motion_mod.PEAKS, rows, strict=True)},
@@ -263,13 +262,7 @@ def _series(s: motion_mod.SeriesSummary, a: Analyses, time_s: list[float]) -> di
             name: {"value": _num(v), "frame": k, "time_s": time_s[k]}
             for name, v, k in zip(motion_mod.PEAKS, values, frames, strict=True)
         },
-        "minima": {
-            "ground_vertical_n": {
-                "value": s.min_ground_vertical_n,
-                "frame": low,
-                "time_s": time_s[low],
-            }
-        },
+        "min": {"ground_vertical_n": s.min_ground_vertical_n},
         "time_above_action_limit_s": s.time_above_action_limit_s,
         "cumulative_l5s1_compression_ns": s.cumulative_l5s1_compression_ns,
         "verdict": {"l5s1": _verdict(s.verdict_l5s1), "l4l5": _verdict(s.verdict_l4l5)},

@@ -490,7 +490,7 @@ class SeriesSummary(NamedTuple):
 
     ``series`` (len(PEAKS), n) the per-frame values in PEAKS order; ``peak_value`` and
     ``peak_frame`` (len(PEAKS),) each one's largest value and its first frame; the
-    minimum of the vertical ground reaction and its frame; ``time_above_action_limit_s``;
+    minimum of the vertical ground reaction; ``time_above_action_limit_s``;
     ``cumulative_l5s1_compression_ns`` (trapezoid rule); ``verdict_l5s1`` and
     ``verdict_l4l5`` the worst verdicts (limits.VERDICTS codes, -1 none solved);
     ``worst_balance`` (balance.STATUSES code).
@@ -500,7 +500,6 @@ class SeriesSummary(NamedTuple):
     peak_value: np.ndarray
     peak_frame: np.ndarray
     min_ground_vertical_n: float
-    min_ground_vertical_frame: int
     time_above_action_limit_s: float
     cumulative_l5s1_compression_ns: float
     verdict_l5s1: int
@@ -524,14 +523,12 @@ def summarize(a: Analyses, rate_hz: float) -> SeriesSummary:
     frame = filled.argmax(axis=1)
     value = series[np.arange(len(PEAKS)), frame]
     gz = series[3]
-    low = int(gz.argmin())
     dt = 1.0 / rate_hz
     return SeriesSummary(
         series=series,
         peak_value=value,
         peak_frame=frame,
-        min_ground_vertical_n=float(gz[low]),
-        min_ground_vertical_frame=low,
+        min_ground_vertical_n=float(gz.min()),
         time_above_action_limit_s=float(np.count_nonzero(l5 >= a.action_n)) * dt,
         cumulative_l5s1_compression_ns=float(np.trapezoid(l5, dx=dt)),
         verdict_l5s1=int(a.l5s1_verdict.max()),

@@ -49,19 +49,13 @@ def _lookup(body: dict[str, Any], key: str) -> Any:
     ``dynamic.series.center_of_pressure_m[13]``, ``postures[30].trunk.flexion_deg``,
     ``static.min.ground_vertical_n``) in the JSON answer."""
     node: Any = body
-    for part in (
-        key.replace("static.min.", "static.minima.")
-        .replace("dynamic.min.", "dynamic.minima.")
-        .split(".")
-    ):
+    for part in key.split("."):
         index = None
         if part.endswith("]"):
             part, index = part[:-1].split("[")
         node = node[part]
         if index is not None:
             node = node[int(index)]
-    if isinstance(node, dict) and "value" in node:  # minima.ground_vertical_n
-        node = node["value"]
     return node
 
 
