@@ -44,7 +44,7 @@ from typing import Annotated, Any, Literal, NamedTuple
 
 import numpy as np
 import scipy.signal
-from pydantic import Discriminator, Field, Tag, model_validator
+from pydantic import ConfigDict, Discriminator, Field, Tag, model_validator
 from pydantic_core import PydanticCustomError
 
 from . import analysis as analysis_mod
@@ -75,6 +75,29 @@ class HeldMass(RequestModel):
 
 class Frame(RequestModel):
     """One frame of a motion: a posture or landmarks (exactly one), hand loads, held masses."""
+
+    # the schema states the one-of rule too (as a task's does), so that clients and
+    # generated requests see it
+    model_config = ConfigDict(
+        json_schema_extra={
+            "oneOf": [
+                {
+                    "required": ["posture"],
+                    "properties": {
+                        "posture": {"not": {"type": "null"}},
+                        "landmarks": {"type": "null"},
+                    },
+                },
+                {
+                    "required": ["landmarks"],
+                    "properties": {
+                        "landmarks": {"not": {"type": "null"}},
+                        "posture": {"type": "null"},
+                    },
+                },
+            ],
+        }
+    )
 
     posture: Posture | None = Field(
         default=None, description="Michigan posture angles (docs/model.md §3); or landmarks."
@@ -642,13 +665,17 @@ def prepare(motion: Motion | Mapping[str, Any]) -> Prepared:
     hands[..., 2] -= fr.held_mass_kg * K.G_M_PER_S2
     kin = kinematics(linkage.build(base.bodies, post), post, m.rate_hz)
     inertial = inertial_loads(task.subject.sex, mass, stature, kin, fr.held_mass_kg)
+    # every per-task posture column of the pipeline's inputs is the frames' (smoothed) one
+    columns: dict[str, Any] = {"posture": post}
+    if "posture_deg" in base._fields:  # the angles themselves, where the inputs carry them
+        columns["posture_deg"] = angles
     return Prepared(
         motion=m,
         task=task,
         cutoff_hz=cutoff,
         frames=fr,
         angles_deg=angles,
-        inputs=base._replace(posture=post),
+        inputs=base._replace(**columns),
         static_hands_n=hands,
         dynamic_hands_n=hands + inertial.grip_force_n,
         inertial=inertial,
