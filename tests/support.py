@@ -85,16 +85,9 @@ def max_load_json(task: dict[str, Any], criteria: list[str]) -> dict[str, Any]:
     return ssp_core.encode.max_load(ssp_core.max_load(task, criteria))
 
 
-def has_motions() -> bool:
-    """Whether motion analysis (docs/model.md §14) is built."""
-    return hasattr(ssp_core, "analyze_motion")
-
-
 def motion_json(motion: dict[str, Any]) -> dict[str, Any]:
     """A motion's analysis (docs/model.md §14) as the JSON of ``POST /v1/motions``."""
-    analyze_motion = ssp_core.analyze_motion  # type: ignore[attr-defined]
-    result: dict[str, Any] = analyze_motion(motion)
-    return result
+    return ssp_core.encode.motion(ssp_core.analyze_motion(motion))
 
 
 def wrap_deg(a: float) -> float:

@@ -381,4 +381,39 @@ def test_ui_form_ranges_are_the_schemas(client, openapi_schema):
     assert form["endpoints"] == {
         "max_load": "/v1/analyses:max-load" in openapi_schema["paths"],
         "motions": "/v1/motions" in openapi_schema["paths"],
+        "motion_figure": "/v1/figures/motion" in openapi_schema["paths"],
     }
+
+
+@pytest.mark.parametrize("name", ["we7", "landmarks"])
+def test_motion_endpoint_draws_every_motion_example(client, name):
+    """POST /v1/figures/motion: the Swagger examples of POST /v1/motions, drawn from the
+    real analysis: every frame in each series, the peak labels those of the answer."""
+    from app.examples import MOTION_EXAMPLES
+
+    if name not in MOTION_EXAMPLES:
+        name = next(k for k in MOTION_EXAMPLES if k != "we7")
+    motion = MOTION_EXAMPLES[name]["value"]
+    r = client.post("/v1/figures/motion", json=motion)
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"].startswith(SVG_MEDIA_TYPE)
+    root = parse(r.text)
+    assert_inside_viewbox(root)
+    result = client.post("/v1/motions", json=motion).json()
+    chart = by_id(root, "chart-compression")
+    for line in chart.iter(f"{SVG}polyline"):
+        assert len(line.get("points").split()) == result["frames"]
+    peak = result["dynamic"]["peaks"]["l5s1_compression_n"]
+    labels = [e.text for e in with_class(chart, "peak-label")]
+    assert f"peak {round(peak['value'])} N at {peak['time_s']:.2f} s" in labels
+    assert "action limit 3400 N" in r.text  # the motion's own (default) limits
+
+
+def test_motion_endpoint_problems_are_those_of_motions(client, problem):
+    from app.examples import MOTION_EXAMPLES
+
+    motion = copy.deepcopy(MOTION_EXAMPLES["we7"]["value"])
+    motion["frames"] = motion["frames"][:5]
+    a = problem(client.post("/v1/figures/motion", json=motion), 422)
+    b = problem(client.post("/v1/motions", json=motion), 422)
+    assert a["errors"] == b["errors"]

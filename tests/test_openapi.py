@@ -85,6 +85,8 @@ def test_operation_ids_are_clean():
             "analyze_task",
             "analyze_batch",
             "max_load",
+            "motion_figure",
+            "analyze_motion",
             "l4l5_distribution",
             "get_populations",
             "posture_figure",

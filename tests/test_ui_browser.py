@@ -10,6 +10,7 @@ figure-posture.png, figure-motion.png); otherwise to a temporary directory.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import statistics
 from collections.abc import Iterator
@@ -158,8 +159,15 @@ def test_sliders_drive_the_figure_and_numbers(browser, server_url, image_dir):
         button.click()
         expect(page.locator("#max-load-result")).to_contain_text("maximum total")
         expect(page.locator("#max-load-result")).to_contain_text("bound by")
-        # no motion operation yet: its upload stays hidden
-        assert page.locator("#motion-upload").is_hidden()
+        # a motion (JSON) uploaded: its numbers and its plot
+        from app.examples import MOTION_EXAMPLES
+
+        motion_file = image_dir / "motion-upload.json"
+        motion_file.write_text(json.dumps(MOTION_EXAMPLES["we7"]["value"]))
+        page.locator("#motion-upload").set_input_files(str(motion_file))
+        expect(page.locator("#motion-result")).to_contain_text("71 frames")
+        expect(page.locator("#motion-figure svg #chart-compression")).to_have_count(1)
+        motion_file.unlink()
     finally:
         context.close()
     assert watch.page_errors == []

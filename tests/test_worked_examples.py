@@ -21,7 +21,6 @@ import pytest
 
 from .support import (
     analysis_json,
-    has_motions,
     max_load_json,
     motion_json,
 )
@@ -139,9 +138,6 @@ def _motion(name: str) -> dict[str, Any]:
     return motion_json(MOTIONS[name]["motion"])
 
 
-@pytest.mark.skipif(
-    not has_motions(), reason="motions (docs/model.md §14) not built yet (issue 11)"
-)
 @pytest.mark.parametrize(("name", "key"), _cases(MOTIONS))
 def test_motion(name: str, key: str) -> None:
     check(read(_motion(name), key), MOTIONS[name]["values"][key], key)

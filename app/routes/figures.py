@@ -7,15 +7,17 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Body, Request, Response
 
 import ssp_core
+from ssp_core.motion import Motion
 
 from .. import schemas
 from ..compute import run_core
-from ..examples import ANALYSIS_EXAMPLES
-from ..figures import SVG_MEDIA_TYPE, posture_svg
+from ..examples import ANALYSIS_EXAMPLES, MOTION_EXAMPLES
+from ..figures import SVG_MEDIA_TYPE, motion_svg, posture_svg
 from ..metrics import Metrics
 from ..openapi import problem_responses
 from ..routing import Route
 from .analyses import analyze_json
+from .motions import motion_result
 
 router = APIRouter(prefix="/v1", tags=["figures"], route_class=Route)
 
@@ -71,4 +73,36 @@ async def posture_figure(
         metrics.count_analyses(ok=0, invalid=1)
         raise
     metrics.count_analyses(ok=1, invalid=0)
+    return Response(svg, media_type=SVG_MEDIA_TYPE)
+
+
+MOTION_PATH = "/v1/figures/motion"
+
+
+@router.post(
+    "/figures/motion",
+    summary="Draw a lifting motion's compressions and ground reaction as an SVG figure",
+    response_class=Response,
+    response_description="The figure: `image/svg+xml`.",
+    responses={
+        200: {
+            "description": (
+                "An SVG document: the L5/S1 and L4/L5 compression over time (static and "
+                "dynamic) against the action and maximum limits, and the vertical ground "
+                "reaction (static and dynamic). Text is real SVG text, units named."
+            ),
+            "content": {SVG_MEDIA_TYPE: {"schema": {"type": "string"}}},
+        },
+        **problem_responses(400, 401, 413, 415, 422, 503, path=MOTION_PATH),
+    },
+)
+async def motion_figure(
+    request: Request,
+    motion: Annotated[Motion, Body(openapi_examples=MOTION_EXAMPLES)],
+) -> Response:
+    """The same motion as `POST /v1/motions` takes (and the same problems for a bad
+    one), answered as a figure of its series instead of JSON."""
+    result = await motion_result(request, motion, detail=False)
+    action, maximum = motion.task().settings.limits_n
+    svg = motion_svg(result, {"action_n": action, "maximum_n": maximum})
     return Response(svg, media_type=SVG_MEDIA_TYPE)

@@ -64,7 +64,11 @@ GROUPS: list[tuple[str, list[tuple[str, str]]]] = [
     ),
 ]
 
-OPTIONAL_ENDPOINTS = {"max_load": "/v1/analyses:max-load", "motions": "/v1/motions"}
+OPTIONAL_ENDPOINTS = {
+    "max_load": "/v1/analyses:max-load",
+    "motions": "/v1/motions",
+    "motion_figure": "/v1/figures/motion",
+}
 STEPS = {"deg": 1.0, "N": 1.0, "": 1.0}
 
 

@@ -230,10 +230,14 @@
         const file = input.files[0];
         if (!file) return;
         try {
-          const r = await post("v1/motions", JSON.parse(await file.text()));
+          const motion = JSON.parse(await file.text());
+          const r = await post("v1/motions", motion);
           const p = r.dynamic && r.dynamic.peaks && r.dynamic.peaks.l5s1_compression_n;
           $("motion-result").textContent = r.frames + " frames" +
             (p ? "; dynamic L5/S1 peak " + Math.round(p.value) + " N at " + p.time_s.toFixed(2) + " s" : "");
+          if (endpoints.motion_figure) {
+            $("motion-figure").innerHTML = await post("v1/figures/motion", motion);
+          }
         } catch (err) {
           showProblem(err.problem || { title: String(err), errors: [] });
         }

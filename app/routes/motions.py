@@ -1,0 +1,118 @@
+"""POST /v1/motions: a lifting motion, frame by frame, static and dynamic (docs/model.md §14)."""
+
+from __future__ import annotations
+
+import functools
+from typing import Annotated, Any, Literal
+
+from fastapi import APIRouter, Body, Query, Request, Response
+
+import ssp_core
+from ssp_core import motion as motion_mod
+from ssp_core.motion import Motion
+
+from .. import motion_schemas
+from ..compute import await_within_timeout, run_core, settings_of
+from ..errors import MOTION_TOO_LARGE, ProblemError, field_error
+from ..examples import MOTION_EXAMPLES
+from ..metrics import Metrics
+from ..openapi import problem_responses
+from ..routing import JSONResponse, Route
+
+router = APIRouter(prefix="/v1", tags=["motions"], route_class=Route)
+
+# Each frame's two full analyses are about 18 KB of JSON (and ten times that as Python
+# objects while the answer is built): frames_detail is offered for motions up to this
+# long, about 37 MB; a longer motion gets its series, which carry the per-frame numbers.
+DETAIL_MAX_FRAMES = 2000
+INCLUDE_TEXT = (
+    "`frames` adds `frames_detail`: each frame's static and dynamic analysis in full "
+    f"(for motions of at most {DETAIL_MAX_FRAMES} frames; a longer one is a 413)."
+)
+
+
+def _here(prep: motion_mod.Prepared, include_frames: bool) -> dict[str, Any]:
+    """Every frame's analyses in this process, summarised and encoded."""
+    parts = motion_mod.analyze_blocks(prep.task, 0, [motion_mod.whole(prep)])
+    return ssp_core.encode.motion(motion_mod.finish(prep, parts), include_frames)
+
+
+def _joined(
+    prep: motion_mod.Prepared, parts: list[tuple[Any, Any]], include_frames: bool
+) -> dict[str, Any]:
+    """The pool's analyses of the blocks, summarised and encoded."""
+    return ssp_core.encode.motion(motion_mod.finish(prep, parts), include_frames)
+
+
+@router.post(
+    "/motions",
+    response_model=motion_schemas.MotionResponse,
+    summary="Analyse a lifting motion",
+    response_description="The static and dynamic series, their peaks and verdicts.",
+    responses=problem_responses(400, 401, 413, 415, 422, 503, path="/v1/motions"),
+)
+async def analyze_motion(
+    request: Request,
+    motion: Annotated[Motion, Body(openapi_examples=MOTION_EXAMPLES)],
+    include: Annotated[Literal["frames"] | None, Query(description=INCLUDE_TEXT)] = None,
+) -> Response:
+    """A lift as it is recorded: frames (postures or landmarks) at a constant rate,
+    smoothed, each analysed statically and with its inertial loads (d'Alembert: -m a at
+    each segment's centre of mass, the segments' inertial moments, the held objects'
+    inertia at the grips).
+
+    Fewer than 10 frames, a cut-off at or above half the rate, or a frame that cannot be
+    analysed (landmarks that give no posture, loads or accelerations that lift the
+    subject off the ground) is a 422 naming the frame (`/frames/k/…`); more frames than
+    the service's limit (20 000 by default), or `include=frames` for more than 2 000
+    frames, is a 413.
+    """
+    detail = include == "frames"
+    return JSONResponse(await motion_result(request, motion, detail))
+
+
+async def motion_result(request: Request, motion: Motion, detail: bool) -> dict[str, Any]:
+    """The motion's analysis in the JSON shape of ``POST /v1/motions`` (its limits checked
+    first), computed as the service computes motions: here, or in the worker pool for a
+    long one, awaited outside the compute slot."""
+    limit = settings_of(request).motion_max_frames
+    n = len(motion.frames)
+    if n > limit:
+        raise ProblemError(
+            MOTION_TOO_LARGE,
+            f"the motion has {n} frames; the limit is {limit}",
+            [field_error("/frames", f"has {n} frames", f"at most {limit} frames")],
+        )
+    if detail and n > DETAIL_MAX_FRAMES:
+        raise ProblemError(
+            MOTION_TOO_LARGE,
+            f"frames_detail is offered for at most {DETAIL_MAX_FRAMES} frames; the motion has {n}",
+            [
+                field_error(
+                    None,
+                    f"include=frames for {n} frames",
+                    f"at most {DETAIL_MAX_FRAMES} frames with include=frames",
+                    parameter="include",
+                )
+            ],
+        )
+    metrics: Metrics = request.app.state.metrics
+    analyzer: ssp_core.ParallelAnalyzer = request.app.state.analyzer
+    try:
+        # smoothing and kinematics over the whole series, here (they are cheap); the
+        # frames' analyses in the worker processes when the motion is long enough to pay
+        prep = await run_core(request, motion_mod.prepare, motion)
+        n_blocks = -(-n // motion_mod.BLOCK_FRAMES)
+        if analyzer.runs_here(n_blocks):
+            result = await run_core(request, _here, prep, detail)
+        else:
+            work = functools.partial(motion_mod.analyze_blocks, prep.task)
+            parts = await await_within_timeout(
+                request, analyzer.map_chunks_async(work, motion_mod.blocks(prep))
+            )
+            result = await run_core(request, _joined, prep, parts, detail)
+    except ssp_core.InvalidInput:
+        metrics.count_analyses(ok=0, invalid=1)
+        raise
+    metrics.count_analyses(ok=2 * n, invalid=0)
+    return result
