@@ -24,8 +24,8 @@ from app.figures import motion_svg, posture_svg
 from tests.support import analysis_json
 
 from .conftest import serving
+from .support import motion_json
 from .test_browser import ARGS, CHROMIUM
-from .test_figures import synthetic_motion
 
 pytestmark = pytest.mark.browser
 
@@ -211,7 +211,10 @@ def test_render_the_figures(browser, image_dir):
     task = ANALYSIS_EXAMPLES["we3"]["value"]
     posture = posture_svg(task, analysis_json(task))
     _render(browser, posture, image_dir / "figure-posture.png")
-    _render(browser, motion_svg(synthetic_motion()), image_dir / "figure-motion.png")
+    from app.examples import MOTION_EXAMPLES
+
+    we7 = motion_json(MOTION_EXAMPLES["we7"]["value"])  # the worked example WE7, analysed
+    _render(browser, motion_svg(we7), image_dir / "figure-motion.png")
     for name in ("figure-posture.png", "figure-motion.png"):
         assert (image_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
