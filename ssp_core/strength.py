@@ -122,6 +122,8 @@ DEFAULT_LIMITS_PCT = {
 
 
 # -- options (the request's options.strength) ----------------------------------------------
+_DEFAULT_LIMITS = np.array([DEFAULT_LIMITS_PCT[s] for s in SEXES])  # (sexes, 2)
+
 _STRICT = ConfigDict(strict=True, extra="forbid", frozen=True, allow_inf_nan=False)
 # The schema's names come from the tuples above (one list each; mypy cannot read a
 # Literal built from a tuple, hence the ignores).
@@ -413,30 +415,36 @@ def assess(
     sd = cv * mean
 
     # The request's tables replace the default for their joint and direction.
-    requested = np.full((n, len(TABLE_KEYS), 2), np.nan)
-    for i, o in enumerate(opts):
-        for name, t in o.tables.items():
-            requested[i, _TABLE[name]] = (t.mean_nm, t.sd_nm)
-    req = requested[np.arange(n)[:, None], key]  # (n, entries, 2)
-    from_request = ~np.isnan(req[..., 0])
-    mean = np.where(from_request, req[..., 0], mean)
-    sd = np.where(from_request, req[..., 1], sd)
-    out_of_range = has_curve & ~in_range & ~from_request
-    source = np.where(from_request, 1, np.where(has_curve, 0, -1)).astype(np.int8)
+    if any(o.tables for o in opts):
+        requested = np.full((n, len(TABLE_KEYS), 2), np.nan)
+        for i, o in enumerate(opts):
+            for name, t in o.tables.items():
+                requested[i, _TABLE[name]] = (t.mean_nm, t.sd_nm)
+        req = requested[np.arange(n)[:, None], key]  # (n, entries, 2)
+        from_request = ~np.isnan(req[..., 0])
+        mean = np.where(from_request, req[..., 0], mean)
+        sd = np.where(from_request, req[..., 1], sd)
+        out_of_range = has_curve & ~in_range & ~from_request
+        source = np.where(from_request, 1, np.where(has_curve, 0, -1)).astype(np.int8)
+    else:  # no tables given (the common case): the defaults throughout
+        out_of_range = has_curve & ~in_range
+        source = np.where(has_curve, 0, -1).astype(np.int8)
 
     # a tiny published SD (or a request's) makes the ratio overflow to ±inf: Φ is 0 or 1
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         percent = 100.0 * ndtr((mean - np.abs(d.demand_nm)) / sd)
     percent = np.where(out_of_range, 0.0, percent)  # a fallen curve: nobody is capable
 
-    limits = np.array(
-        [
-            (o.limits.design_pct, o.limits.upper_pct)
-            if o.limits is not None
-            else DEFAULT_LIMITS_PCT[s]
-            for o, s in zip(opts, sex, strict=True)
-        ]
-    ).reshape(n, 2)
+    limits = _DEFAULT_LIMITS[sex_i]
+    if any(o.limits is not None for o in opts):
+        limits = np.array(
+            [
+                (o.limits.design_pct, o.limits.upper_pct)
+                if o.limits is not None
+                else DEFAULT_LIMITS_PCT[s]
+                for o, s in zip(opts, sex, strict=True)
+            ]
+        ).reshape(n, 2)
     design, upper = limits[:, 0], limits[:, 1]
     return Strength(
         direction=d.direction,
