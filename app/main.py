@@ -23,7 +23,7 @@ from .middleware import (
     MetricsMiddleware,
     ProblemCORSMiddleware,
 )
-from .routes import analyses, health, lowback, reference
+from .routes import analyses, health, imports, lowback, reference
 from .routing import JSONResponse
 from .security import HEADER, ApiKeyGuard, KeyRing, require_api_key
 from .settings import Settings, batch_pool_processes
@@ -127,6 +127,7 @@ def create_app(
     guarded = [Depends(require_api_key), Depends(errors.screen_unknown_fields)]
     app.include_router(analyses.router, dependencies=guarded)
     app.include_router(lowback.router, dependencies=guarded)
+    app.include_router(imports.router, dependencies=guarded)
     app.include_router(reference.router, dependencies=guarded)
     app.include_router(health.router)
     docs.install(app)

@@ -59,6 +59,7 @@ TAGS = [
     {"name": "analyses", "description": "Static strength analysis of tasks."},
     {"name": "low back", "description": "The L4/L5 muscle model on its own."},
     {"name": "reference", "description": "The tables the model uses."},
+    {"name": "imports", "description": "Other tools' files (3DSSPP batch files) as tasks."},
     {"name": "operations", "description": "Health and metrics."},
 ]
 

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import anyio.to_thread
 import orjson
 from fastapi import APIRouter, Body, Query, Request, Response
 
 import ssp_core
+from ssp_core.interop import columns
 from ssp_core.validation import validate
 
 from .. import schemas, selection
@@ -119,6 +120,36 @@ def batch_body(parts: list[tuple[bool, bytes]]) -> tuple[bytes, int]:
     return b'{"items":[' + b",".join(body for _, body in parts) + b"]}", ok
 
 
+CSV_MEDIA_TYPE = "text/csv"
+CSV_RESPONSE = {
+    "200": {
+        "content": {
+            CSV_MEDIA_TYPE: {
+                "schema": {"type": "string"},
+                "example": columns.to_csv([]),
+            }
+        }
+    }
+}
+
+
+def wants_csv(request: Request) -> bool:
+    """Whether the client asks for CSV: ``text/csv`` before any JSON type in ``Accept``."""
+    for part in request.headers.get("accept", "").split(","):
+        kind = part.split(";", 1)[0].strip().lower()
+        if kind == CSV_MEDIA_TYPE:
+            return True
+        if kind in ("application/json", "*/*", "application/*"):
+            return False
+    return False
+
+
+def csv_body(units: str, items: Sequence[Any], analyzer: ssp_core.ParallelAnalyzer) -> bytes:
+    """The CSV of a batch: each chunk validated, analysed and flattened where it lands."""
+    rows = analyzer.map_chunks(functools.partial(columns.dict_rows, units), items)
+    return columns.to_csv(rows, units).encode()
+
+
 FIELDS_TEXT = (
     "Keep only these fields of each result: comma-separated dotted paths into the analysis "
     "(a path to an object keeps all of it), e.g. `low_back.l5s1.compression_n,balance.status`. "
@@ -132,6 +163,7 @@ FIELDS_TEXT = (
     summary="Analyse many tasks",
     response_description="One result or problem per task, in request order.",
     responses=problem_responses(400, 401, 413, 415, 422, 503, path="/v1/analyses:batch"),
+    openapi_extra={"responses": CSV_RESPONSE},
 )
 async def analyze_batch(
     request: Request,
@@ -139,12 +171,20 @@ async def analyze_batch(
     fields: Annotated[
         str | None, Query(description=FIELDS_TEXT, examples=[selection.EXAMPLE])
     ] = None,
+    units: Annotated[
+        Literal["si", "english"],
+        Query(description="Units of the CSV columns (Accept: text/csv): SI, or lb and in."),
+    ] = "si",
 ) -> Response:
     """Many tasks in one call, each answered on its own and in order.
 
     Each item of the response is `{"index": i, "result": analysis}` or
     `{"index": i, "error": problem}`: one bad item does not fail the others. More items
     than the service's limit (10 000 by default) is a 413 for the whole call.
+
+    With `Accept: text/csv` the answer is CSV instead: one row per item (`index`, the
+    columns of 3DSSPP's summary export and this model's verdicts, `error` for an item
+    that failed), in SI units or, with `units=english`, lb and in; `fields` does not apply.
     """
     limit = settings_of(request).batch_max_items
     n = len(batch.items)
@@ -154,8 +194,13 @@ async def analyze_batch(
             f"the batch has {n} items; the limit is {limit}",
             [field_error("/items", f"has {n} items", f"at most {limit} items")],
         )
-    tree = selection.parse(fields)
     analyzer: ssp_core.ParallelAnalyzer = request.app.state.analyzer
+    if wants_csv(request):
+        body = await run_core(request, csv_body, units, batch.items, analyzer)
+        metrics = _metrics(request)
+        metrics.batch_items.observe(n)
+        return Response(body, media_type=CSV_MEDIA_TYPE)
+    tree = selection.parse(fields)
     if analyzer.runs_here(n):  # in this process: in the compute slot, as a single is
         body, ok = await run_core(request, run_batch, batch.items, tree, analyzer)
     else:  # in the worker processes: awaited without holding the slot

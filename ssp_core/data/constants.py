@@ -126,3 +126,13 @@ LANDMARK_ANGLE_ROUNDING_DEG = 1e-9
 # leg_out_of_sagittal_plane beyond 15 deg (asin(|v_x| / |v|)).
 WARN_LANDMARK_LENGTH_MISMATCH = 0.20
 WARN_LEG_OUT_OF_SAGITTAL_DEG = 15.0
+# --- imports: units of 3DSSPP batch files and English CSV output --------------------------
+# The international yard and pound agreement (1959) defines the inch and the pound
+# exactly; the pound-force is the pound under standard gravity, 9.80665 m/s² (CGPM 1901),
+# which is not this model's g (G_M_PER_S2): a file's force is converted by the unit's
+# definition, not by the model's rounding of gravity.
+M_PER_IN = 0.0254
+M_PER_CM = 0.01
+KG_PER_LB = 0.45359237
+N_PER_LBF = 4.4482216152605
+NM_PER_LBF_IN = N_PER_LBF * M_PER_IN

@@ -1,0 +1,267 @@
+"""Typed batch results -> flat columns, one row per task: the CSV and Parquet exports.
+
+The columns follow 3DSSPP's summary export (L5/S1 and L4/L5 compression, the minimum
+percent capable of each joint, the friction required, the left foot's share of the
+load, balance) and add this model's verdicts and summary. They are defined once, in
+:data:`COLUMNS`: name, unit (SI) and a getter from :class:`~ssp_core.results.Analyses`
+to an array (n,); the English export divides by each unit's factor and renames the
+column (``_n`` -> ``_lb``, ``_m`` -> ``_in``).
+
+:func:`table` builds the columns of a whole batch with array operations (no per-task
+dicts): it is what a Dask partition runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..balance import STATUSES as BALANCE_STATUSES
+from ..data import constants as K
+from ..errors import InvalidInput
+from ..limits import VERDICTS
+from ..results import Analyses
+from ..strength import ENTRIES
+from ..strength import VERDICTS as STRENGTH_VERDICTS
+from ..summary import COMPRESSION_MODELS, CRITERIA, STATUSES
+
+Getter = Callable[[Analyses], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str  # in SI units; the English name swaps the unit suffix
+    unit: str  # "N", "m", "kg", "%", "" (a number without unit) or "text"
+    get: Getter
+    text: str
+
+    def english_name(self) -> str:
+        suffix = _ENGLISH.get(self.unit)
+        if suffix is None:
+            return self.name
+        return self.name[: -len(_SI_SUFFIX[self.unit])] + suffix[0]
+
+
+_SI_SUFFIX = {"N": "_n", "m": "_m", "kg": "_kg"}
+# English export: (suffix, SI units per English unit)
+_ENGLISH = {"N": ("_lb", K.N_PER_LBF), "m": ("_in", K.M_PER_IN), "kg": ("_lb", K.KG_PER_LB)}
+
+_JOINT_GROUPS = {
+    "elbow": ("right_elbow", "left_elbow"),
+    "shoulder": (
+        "right_shoulder_sagittal", "right_shoulder_frontal",
+        "left_shoulder_sagittal", "left_shoulder_frontal",
+    ),
+    "torso": ("torso_sagittal", "torso_lateral", "torso_twist"),
+    "hip": ("right_hip", "left_hip"),
+    "knee": ("right_knee", "left_knee"),
+    "ankle": ("right_ankle", "left_ankle"),
+}  # fmt: skip
+
+
+def _labels(names: Sequence[str], codes: np.ndarray) -> np.ndarray:
+    table = np.array([*names, ""], dtype=object)  # -1 (none) -> ""
+    return table[np.asarray(codes, dtype=int)]
+
+
+def _min_capable(group: tuple[str, ...]) -> Getter:
+    idx = [ENTRIES.index(e) for e in group]
+
+    def get(a: Analyses) -> np.ndarray:
+        p = a.strength.percent_capable[:, idx]
+        with np.errstate(all="ignore"):
+            none = np.isnan(p).all(axis=1)
+            out = np.where(none, np.nan, np.nanmin(np.where(np.isnan(p), np.inf, p), axis=1))
+        return np.asarray(out, dtype=float)
+
+    return get
+
+
+COLUMNS: tuple[Column, ...] = (
+    Column("l5s1_compression_n", "N", lambda a: a.l5s1.compression_n, "L5/S1 compression"),
+    Column(
+        "l4l5_compression_n",
+        "N",
+        lambda a: a.l4l5.min_intensity.compression_n,
+        "L4/L5 compression, minimum-intensity solution (empty where unsolved)",
+    ),
+    *(
+        Column(
+            f"{joint}_min_percent_capable",
+            "%",
+            _min_capable(group),
+            f"the lowest percent capable over the {joint} entries ({', '.join(group)})",
+        )
+        for joint, group in _JOINT_GROUPS.items()
+    ),
+    Column("friction_required", "", lambda a: a.balance.friction_required, "friction required"),
+    Column(
+        "left_load_share_pct",
+        "%",
+        lambda a: 100.0 * a.ground.share[:, 1],
+        "the left foot's share of the ground reaction",
+    ),
+    Column(
+        "balance",
+        "text",
+        lambda a: _labels(BALANCE_STATUSES, a.balance.status),
+        "balance: acceptable, critical or unacceptable",
+    ),
+    # this model's extras
+    Column(
+        "summary_status",
+        "text",
+        lambda a: _labels(STATUSES, a.summary.status),
+        "the summary's status (docs/model.md §16)",
+    ),
+    Column(
+        "summary_limiting",
+        "text",
+        lambda a: _labels(CRITERIA, a.summary.limiting),
+        "the criterion that limits the summary (empty: none)",
+    ),
+    Column(
+        "compression_model",
+        "text",
+        lambda a: _labels(COMPRESSION_MODELS, a.summary.compression_model),
+        "the back model whose compression the summary uses",
+    ),
+    Column(
+        "compression_verdict",
+        "text",
+        lambda a: _labels(VERDICTS, a.summary.compression_verdict),
+        "the summary's compression verdict",
+    ),
+    Column(
+        "l5s1_verdict",
+        "text",
+        lambda a: _labels(VERDICTS, a.l5s1_verdict),
+        "L5/S1 compression against the limits",
+    ),
+    Column(
+        "l4l5_verdict",
+        "text",
+        lambda a: _labels(VERDICTS, a.l4l5.verdict),
+        "L4/L5 compression against the limits (empty: unsolved)",
+    ),
+    Column(
+        "weakest_joint",
+        "text",
+        lambda a: _labels(ENTRIES, a.summary.weakest_joint),
+        "the strength entry with the lowest percent capable",
+    ),
+    Column(
+        "weakest_percent_capable",
+        "%",
+        lambda a: a.summary.weakest_percent_capable,
+        "its percent capable",
+    ),
+    Column(
+        "strength_verdict",
+        "text",
+        lambda a: _labels(STRENGTH_VERDICTS, a.summary.strength_verdict),
+        "the weakest joint's verdict",
+    ),
+    Column("stature_m", "m", lambda a: a.stature_m, "the subject's stature"),
+    Column("mass_kg", "kg", lambda a: a.mass_kg, "the subject's body mass"),
+)
+NAMES: tuple[str, ...] = tuple(c.name for c in COLUMNS)
+
+
+def header(units: str = "si") -> list[str]:
+    """The column names: ``index``, the :data:`COLUMNS`, ``error``."""
+    names = [c.english_name() if units == "english" else c.name for c in COLUMNS]
+    return ["index", *names, "error"]
+
+
+def table(a: Analyses, units: str = "si") -> dict[str, np.ndarray]:
+    """Every column of a batch result as an array (n,): floats (NaN where no value or
+    where the task failed) or object arrays of text ("" where none)."""
+    out: dict[str, np.ndarray] = {}
+    failed = ~np.asarray(a.ok, dtype=bool)
+    for c in COLUMNS:
+        v = np.asarray(c.get(a))
+        if c.unit == "text":
+            v = np.where(failed, "", v).astype(object)
+        else:
+            v = np.where(failed, np.nan, v.astype(float))
+            if units == "english" and c.unit in _ENGLISH:
+                v = v / _ENGLISH[c.unit][1]
+        out[c.english_name() if units == "english" else c.name] = v
+    return out
+
+
+def error_text(e: InvalidInput | None) -> str:
+    """A task's error as one line: ``pointer: message (accepted: …)``; "" if none."""
+    if e is None:
+        return ""
+    return "; ".join(
+        f"{x['pointer']}: {x['message']} (accepted: {x['accepted']})" for x in e.errors
+    )
+
+
+def rows(
+    n: int,
+    results: Sequence[tuple[Sequence[int], Analyses]],
+    errors: Mapping[int, InvalidInput],
+    units: str = "si",
+) -> list[list[Any]]:
+    """CSV rows, in order, for ``n`` items: ``results`` pairs the item indices of each
+    batch result with it; ``errors`` are the items that failed validation, by index."""
+    out: list[list[Any]] = [[] for _ in range(n)]
+    for i, e in errors.items():
+        out[i] = [i, *([""] * len(COLUMNS)), error_text(e)]
+    for indices, a in results:
+        lists = [v.tolist() for v in table(a, units).values()]
+        for k, i in enumerate(indices):
+            err = a.errors[k]
+            out[i] = [
+                i,
+                *(_cell(col[k]) for col in lists),
+                error_text(err),
+            ]
+    return out
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, float):
+        return "" if v != v else repr(v)  # NaN -> empty; repr keeps every digit
+    return v
+
+
+def dict_rows(units: str, offset: int, items: Sequence[Any]) -> list[list[Any]]:
+    """CSV rows of raw task dicts (validated here, the valid ones analysed as one batch),
+    item ``k`` numbered ``offset + k``: a chunk function for ParallelAnalyzer.map_chunks."""
+    from ..analysis import analyze_batch
+    from ..task import Task
+    from ..validation import validate
+
+    errors: dict[int, InvalidInput] = {}
+    valid: list[Task] = []
+    slots: list[int] = []
+    for k, item in enumerate(items):
+        try:
+            valid.append(validate(Task, item))
+            slots.append(k)
+        except InvalidInput as exc:
+            errors[k] = exc
+    results = [(slots, analyze_batch(valid))] if valid else []
+    out = rows(len(items), results, errors, units)
+    for row in out:
+        row[0] += offset
+    return out
+
+
+def to_csv(rows_: Sequence[Sequence[Any]], units: str = "si") -> str:
+    """The CSV text (RFC 4180, CRLF line ends) of :func:`rows` under :func:`header`."""
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(header(units))
+    w.writerows(rows_)
+    return buf.getvalue()
