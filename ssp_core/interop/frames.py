@@ -1,0 +1,146 @@
+"""Motion files -> a motion request (``POST /v1/motions``'s JSON): frames from JSON, CSV
+or C3D.
+
+- JSON: the request itself.
+- CSV: one row per frame; either a column per landmark coordinate (``right_hand_x``,
+  ``right_hand_y``, ``right_hand_z``, … for the 12 joint centres of docs/model.md §13) or a
+  column per posture angle (``trunk_flexion_deg``, ``right_upper_arm_vertical_deg``, …:
+  the posture's JSON path joined by ``_``); optional ``hand_loads.right.magnitude_n``-style
+  dotted columns and ``held_mass_kg``.
+- C3D (read with ezc3d): the points named in a marker map ``{joint centre: label or
+  [labels]}`` (a list is the mean of its markers: a virtual joint centre between two
+  markers), the file's point rate and units (mm or m).
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import orjson
+
+from .. import landmarks as lm
+from .tables import unflatten
+
+#: CSV columns of the landmark form, in LANDMARKS order, x y z each
+LANDMARK_COLUMNS: tuple[str, ...] = tuple(f"{n}_{ax}" for n in lm.LANDMARKS for ax in "xyz")
+#: CSV columns of the angle form, in landmarks.ANGLES order
+ANGLE_COLUMNS: tuple[str, ...] = tuple(p.strip("/").replace("/", "_") for p in lm.ANGLES)
+
+
+def request(
+    frames: Sequence[Mapping[str, Any]],
+    rate_hz: float,
+    subject: Mapping[str, Any],
+    landmark_frame: Mapping[str, str] | None = None,
+    options: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """A motion request from its parts."""
+    out: dict[str, Any] = {"subject": dict(subject), "rate_hz": rate_hz, "frames": list(frames)}
+    if landmark_frame is not None:
+        out["landmark_frame"] = dict(landmark_frame)
+    if options:
+        out["options"] = dict(options)
+    return out
+
+
+def csv_frames(text: str) -> tuple[list[dict[str, Any]], str]:
+    """The frames of a motion CSV and its form ("landmarks" or "posture")."""
+    rows = list(csv.DictReader(text.splitlines()))
+    if not rows:
+        raise ValueError("the CSV has no frames")
+    names = set(rows[0])
+    if set(LANDMARK_COLUMNS) <= names:
+        form, cols = "landmarks", LANDMARK_COLUMNS
+    elif set(ANGLE_COLUMNS) <= names:
+        form, cols = "posture", ANGLE_COLUMNS
+    else:
+        missing = sorted(set(LANDMARK_COLUMNS) - names)[:3]
+        raise ValueError(
+            "the CSV needs a column per landmark coordinate (right_hand_x, …) or per "
+            f"posture angle (trunk_flexion_deg, …); missing e.g. {', '.join(missing)}"
+        )
+    frames = []
+    for k, r in enumerate(rows, start=2):
+        try:
+            values = [float(r[c]) for c in cols]
+        except (TypeError, ValueError):
+            raise ValueError(f"line {k}: every {form} column needs a number") from None
+        if form == "landmarks":
+            frame: dict[str, Any] = {
+                "landmarks": {n: values[3 * i : 3 * i + 3] for i, n in enumerate(lm.LANDMARKS)}
+            }
+        else:
+            frame = {"posture": lm.posture_dict(np.array(values))}
+        rest = {c: v for c, v in r.items() if c not in cols and c is not None}
+        frame.update(unflatten(rest))
+        frames.append(frame)
+    return frames, form
+
+
+def c3d_frames(
+    path: str | Path, markers: Mapping[str, str | Sequence[str]]
+) -> tuple[list[dict[str, Any]], float, str]:
+    """The landmark frames of a C3D file (frames, point rate in Hz, units "m" or "mm")."""
+    import ezc3d
+
+    c = ezc3d.c3d(str(path))
+    labels = [str(s).strip() for s in c["parameters"]["POINT"]["LABELS"]["value"]]
+    rate = float(c["parameters"]["POINT"]["RATE"]["value"][0])
+    unit = str(c["parameters"]["POINT"]["UNITS"]["value"][0]).strip().lower()
+    if unit not in ("mm", "m"):
+        raise ValueError(f"the C3D point units are {unit!r}; accepted: mm, m")
+    missing = [name for name in lm.LANDMARKS if name not in markers]
+    if missing:
+        raise ValueError(f"the marker map names no marker for {', '.join(missing)}")
+    points = np.asarray(c["data"]["points"], dtype=float)[:3]  # (3, markers, frames)
+    centres = []
+    for name in lm.LANDMARKS:
+        wanted = markers[name]
+        group = [wanted] if isinstance(wanted, str) else list(wanted)
+        idx = []
+        for label in group:
+            if label not in labels:
+                raise ValueError(f"{name}: no marker {label!r} in the file")
+            idx.append(labels.index(label))
+        centres.append(points[:, idx, :].mean(axis=1))  # (3, frames)
+    xyz = np.stack(centres, axis=0).transpose(2, 0, 1)  # (frames, 12, 3)
+    frames = [
+        {"landmarks": {n: xyz[f, i].tolist() for i, n in enumerate(lm.LANDMARKS)}}
+        for f in range(xyz.shape[0])
+    ]
+    return frames, rate, unit
+
+
+def read(
+    path: str | Path,
+    *,
+    rate_hz: float | None = None,
+    markers: Mapping[str, Any] | None = None,
+    subject: Mapping[str, Any] | None = None,
+    up: str = "+z",
+) -> dict[str, Any]:
+    """A motion request from a JSON, CSV or C3D file (by extension)."""
+    p = Path(path)
+    suffix = p.suffix.lower()
+    subj = dict(subject or {"sex": "male", "percentile": 50.0})
+    if suffix == ".json":
+        req: dict[str, Any] = orjson.loads(p.read_bytes())
+        if rate_hz is not None:
+            req["rate_hz"] = rate_hz
+        return req
+    if rate_hz is None and suffix != ".c3d":
+        raise ValueError("a CSV motion needs its frame rate (rate_hz)")
+    if suffix == ".csv":
+        frames, form = csv_frames(p.read_text(encoding="utf-8"))
+        frame = {"up": up, "units": "m"} if form == "landmarks" else None
+        return request(frames, float(rate_hz or 0.0), subj, frame)
+    if suffix == ".c3d":
+        if markers is None:
+            raise ValueError("a C3D motion needs a marker map (--markers MAP.json)")
+        frames, rate, unit = c3d_frames(p, markers)
+        return request(frames, rate_hz or rate, subj, {"up": up, "units": unit})
+    raise ValueError(f"{path}: not .json, .csv or .c3d")

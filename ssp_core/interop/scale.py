@@ -1,0 +1,178 @@
+"""Batches of any size: task files through the vectorised core, in process or on Dask.
+
+:func:`run` reads tasks in partitions (:func:`tables.read_tasks`), analyses each with
+:func:`tables.analyze_records` (validation, one ``analyze_batch``, flat columns) and
+writes the columns (:class:`tables.ResultWriter`). Memory is bounded by the partition:
+no step holds more than a few partitions' tasks or results.
+
+On Dask (``workers`` > 0 or ``scheduler``): a LocalCluster of ``workers`` single-thread
+processes (every core by default), or the distributed scheduler at ``scheduler``.
+
+- Parquet in and Parquet out: each partition is a row group of the input, read by the
+  worker that analyses it, which writes its result next to the output
+  (``OUT.parts/part-NNNNN.parquet``); the client then streams the parts, in order, into
+  the one output file and removes them. Nothing but row counts passes through the
+  client. (With a distributed scheduler, the input and output paths must be on storage
+  every worker sees.)
+- Any other pair: the client reads the partitions, submits them, and writes the results
+  in order as they come back.
+
+Progress is Dask's own (``distributed.progress``) on a terminal, tqdm in process; both
+write to stderr and stay quiet when ``progress`` is False.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import sys
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import tables
+
+PARTITION = 5000  # tasks per partition: ~25 MB of a worker's memory while it analyses
+
+
+def _progress_bar(total: int | None, enabled: bool) -> Any:
+    if not enabled:
+        return contextlib.nullcontext(None)
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="task", file=sys.stderr, dynamic_ncols=True)
+
+
+def run_local(
+    inp: str | Path, out: str | Path, *, units: str = "si", partition: int = PARTITION,
+    progress: bool = False,
+) -> int:  # fmt: skip
+    """The whole file in this process; returns the number of tasks."""
+    writer = tables.ResultWriter(out, units)
+    n = 0
+    try:
+        with _progress_bar(None, progress) as bar:
+            for records in tables.read_tasks(inp, partition):
+                writer.write(tables.analyze_records(records, n, units))
+                n += len(records)
+                if bar is not None:
+                    bar.update(len(records))
+    finally:
+        writer.close()
+    return n
+
+
+# -- on Dask ----------------------------------------------------------------------------------
+def _row_group_part(inp: str, group: int, offset: int, parts: str, units: str) -> int:
+    """Worker side: analyse row group ``group`` of ``inp`` and write its part file."""
+    import pyarrow.parquet as pq
+
+    rows = pq.ParquetFile(inp).read_row_group(group).to_pylist()
+    cols = tables.analyze_records([tables.unflatten(r) for r in rows], offset, units)
+    pq.write_table(tables.to_arrow(cols), os.path.join(parts, f"part-{group:05d}.parquet"))
+    return len(rows)
+
+
+def _records_part(records: list[dict[str, Any]], offset: int, units: str) -> dict[str, np.ndarray]:
+    return tables.analyze_records(records, offset, units)
+
+
+@contextlib.contextmanager
+def client(workers: int | None = None, scheduler: str | None = None,
+           processes: bool = True) -> Iterator[Any]:  # fmt: skip
+    """A Dask client: on ``scheduler`` if given, else on a LocalCluster of ``workers``
+    single-thread workers (default: every core)."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        with Client(scheduler) as c:
+            yield c
+        return
+    n = workers or os.cpu_count() or 1
+    with (
+        LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None
+        ) as cluster,
+        Client(cluster) as c,
+    ):
+        yield c
+
+
+def _wait(c: Any, futures: list[Any], progress: bool) -> None:
+    from distributed import progress as dask_progress
+    from distributed import wait
+
+    if progress:
+        with contextlib.redirect_stdout(sys.stderr):  # its bar writes to stdout
+            dask_progress(futures)
+        print(file=sys.stderr)
+    wait(futures)
+
+
+def run_dask(
+    inp: str | Path, out: str | Path, c: Any, *, units: str = "si", partition: int = PARTITION,
+    progress: bool = False,
+) -> int:  # fmt: skip
+    """The whole file on the Dask client ``c``; returns the number of tasks."""
+    if tables.kind(inp) == "parquet" and tables.kind(out) == "parquet":
+        return _parquet_to_parquet(str(inp), str(out), c, units, progress)
+    writer = tables.ResultWriter(out, units)
+    try:
+        futures, n = [], 0
+        for records in tables.read_tasks(inp, partition):
+            futures.append(c.submit(_records_part, records, n, units, pure=False))
+            n += len(records)
+        _wait(c, futures, progress)
+        for f in futures:
+            writer.write(f.result())
+            f.release()
+    finally:
+        writer.close()
+    return n
+
+
+def _parquet_to_parquet(inp: str, out: str, c: Any, units: str, progress: bool) -> int:
+    import pyarrow.parquet as pq
+
+    meta = pq.ParquetFile(inp).metadata
+    offsets = np.concatenate([[0], np.cumsum([meta.row_group(g).num_rows
+                                              for g in range(meta.num_row_groups)])])  # fmt: skip
+    parts = out + ".parts"
+    shutil.rmtree(parts, ignore_errors=True)
+    os.makedirs(parts)
+    try:
+        futures = [
+            c.submit(_row_group_part, inp, g, int(offsets[g]), parts, units, pure=False)
+            for g in range(meta.num_row_groups)
+        ]
+        _wait(c, futures, progress)
+        n = sum(f.result() for f in futures)
+        writer: Any = None
+        try:
+            for g in range(meta.num_row_groups):
+                table = pq.read_table(os.path.join(parts, f"part-{g:05d}.parquet"))
+                if writer is None:
+                    writer = pq.ParquetWriter(out, table.schema)
+                writer.write_table(table)
+        finally:
+            if writer is not None:
+                writer.close()
+    finally:
+        shutil.rmtree(parts, ignore_errors=True)
+    return n
+
+
+def read_results(path: str | Path) -> Mapping[str, np.ndarray]:
+    """A results file (any of the three kinds) as columns, for tests and comparisons."""
+    k = tables.kind(path)
+    if k == "parquet":
+        import pyarrow.parquet as pq
+
+        t = pq.read_table(path)
+        return {
+            name: np.asarray(t.column(name).to_pylist(), dtype=object) for name in t.column_names
+        }
+    raise ValueError("read_results reads Parquet")

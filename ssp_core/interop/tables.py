@@ -1,0 +1,246 @@
+"""Tasks as table rows, and batches of them through the vectorised core: the files of
+``ssp batch`` (JSON Lines, CSV, Parquet) and the partition function Dask runs.
+
+A task in a table is one row whose columns are its JSON fields joined by dots
+(``subject.sex``, ``posture.right.upper_arm.vertical_deg``, ``hand_loads.left.magnitude_n``,
+``options.support``); an empty cell (or a null) is an absent field. :func:`flatten` and
+:func:`unflatten` go between the two.
+
+:func:`analyze_records` validates a partition's task dicts, analyses the valid ones with
+one :func:`~ssp_core.analyze_batch` and returns flat columns (:mod:`.columns`) with an
+``index`` and an ``error`` column: no per-task result dicts are built.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import orjson
+
+from ..errors import InvalidInput
+from . import columns
+
+
+def flatten(task: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A task dict as {dotted name: leaf value} (lists stay whole, as JSON text)."""
+    out: dict[str, Any] = {}
+    for key, value in task.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flatten(value, name + "."))
+        elif isinstance(value, list):
+            out[name] = orjson.dumps(value).decode()
+        else:
+            out[name] = value
+    return out
+
+
+def _cell(value: Any) -> Any:
+    """A table cell as a JSON value: NaN, None and "" are absent; numeric text is a number."""
+    if value is None:
+        return None
+    if isinstance(value, float):
+        return None if math.isnan(value) else value
+    if isinstance(value, np.generic):
+        return _cell(value.item())
+    if isinstance(value, str):
+        text = value.strip()
+        if text == "":
+            return None
+        if text[0] in "[{":
+            try:
+                return orjson.loads(text)
+            except orjson.JSONDecodeError:
+                return value
+        try:
+            return int(text) if text.lstrip("+-").isdigit() else float(text)
+        except ValueError:
+            return value
+    return value
+
+
+def unflatten(row: Mapping[str, Any]) -> dict[str, Any]:
+    """A row {dotted name: cell} as a task dict, absent cells left out."""
+    out: dict[str, Any] = {}
+    for name, raw in row.items():
+        value = _cell(raw)
+        if value is None:
+            continue
+        node = out
+        *parents, leaf = name.split(".")
+        for key in parents:
+            node = node.setdefault(key, {})
+        node[leaf] = value
+    return out
+
+
+# -- a partition through the core -------------------------------------------------------------
+def analyze_records(
+    records: Sequence[Mapping[str, Any]], offset: int = 0, units: str = "si"
+) -> dict[str, np.ndarray]:
+    """Flat result columns for task dicts ``records`` numbered from ``offset``: ``index``,
+    the :data:`columns.COLUMNS` (NaN / "" for an item that failed) and ``error``."""
+    from ..analysis import analyze_batch
+    from ..task import Task
+    from ..validation import validate
+
+    n = len(records)
+    valid: list[Task] = []
+    slots: list[int] = []
+    errors: list[str] = [""] * n
+    for k, item in enumerate(records):
+        try:
+            valid.append(validate(Task, item))
+            slots.append(k)
+        except InvalidInput as exc:
+            errors[k] = columns.error_text(exc)
+    names = columns.header(units)[1:-1]
+    out: dict[str, np.ndarray] = {"index": np.arange(offset, offset + n, dtype=np.int64)}
+    texts = {c.english_name() if units == "english" else c.name for c in columns.COLUMNS
+             if c.unit == "text"}  # fmt: skip
+    for name in names:
+        out[name] = np.full(n, "", dtype=object) if name in texts else np.full(n, np.nan)
+    if valid:
+        a = analyze_batch(valid)
+        idx = np.array(slots)
+        for name, v in columns.table(a, units).items():
+            out[name][idx] = v
+        for k, e in zip(slots, a.errors, strict=True):
+            if e is not None:
+                errors[k] = columns.error_text(e)
+    out["error"] = np.array(errors, dtype=object)
+    return out
+
+
+# -- files ------------------------------------------------------------------------------------
+def kind(path: str | Path) -> str:
+    """ "jsonl", "csv" or "parquet" by the file's extension (ValueError otherwise)."""
+    suffix = Path(path).suffix.lower()
+    kinds = {".jsonl": "jsonl", ".ndjson": "jsonl", ".csv": "csv", ".parquet": "parquet",
+             ".pq": "parquet"}  # fmt: skip
+    if suffix not in kinds:
+        raise ValueError(f"{path}: not .jsonl, .csv or .parquet")
+    return kinds[suffix]
+
+
+def read_tasks(path: str | Path, size: int) -> Iterator[list[dict[str, Any]]]:
+    """The task dicts of a JSON Lines, CSV or Parquet file, ``size`` at a time."""
+    k = kind(path)
+    if k == "parquet":
+        import pyarrow.parquet as pq
+
+        for batch in pq.ParquetFile(path).iter_batches(batch_size=size):
+            yield [unflatten(r) for r in batch.to_pylist()]
+        return
+    chunk: list[dict[str, Any]] = []
+    with open(path, newline="", encoding="utf-8") as f:
+        rows: Iterable[Any]
+        if k == "csv":
+            rows = (unflatten(r) for r in csv.DictReader(f))
+        else:
+            rows = (orjson.loads(line) for line in f if line.strip())
+        for r in rows:
+            chunk.append(r)
+            if len(chunk) == size:
+                yield chunk
+                chunk = []
+    if chunk:
+        yield chunk
+
+
+def write_tasks(path: str | Path, tasks: Sequence[Mapping[str, Any]]) -> None:
+    """Tasks to a JSON Lines, CSV or Parquet file (flat dotted columns for the last two)."""
+    k = kind(path)
+    if k == "jsonl":
+        with open(path, "wb") as f:
+            for t in tasks:
+                f.write(orjson.dumps(t) + b"\n")
+        return
+    rows = [flatten(t) for t in tasks]
+    names = list(dict.fromkeys(name for r in rows for name in r))
+    if k == "csv":
+        with open(path, "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, names)
+            w.writeheader()
+            w.writerows(rows)
+        return
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    pq.write_table(pa.Table.from_pylist(rows), path)
+
+
+def to_arrow(cols: Mapping[str, np.ndarray]) -> Any:
+    """Result columns as a pyarrow Table (text as strings, numbers as float64)."""
+    import pyarrow as pa
+
+    arrays = {}
+    for name, v in cols.items():
+        if v.dtype == object:
+            arrays[name] = pa.array(v.tolist(), type=pa.string())
+        else:
+            arrays[name] = pa.array(v)
+    return pa.table(arrays)
+
+
+class ResultWriter:
+    """Result columns appended partition by partition to a JSON Lines, CSV or Parquet file."""
+
+    def __init__(self, path: str | Path, units: str = "si") -> None:
+        self.kind = kind(path)
+        self.path = Path(path)
+        self.units = units
+        self._pq: Any = None
+        self._f: Any = None
+        if self.kind == "csv":
+            self._f = open(path, "w", newline="", encoding="utf-8")  # noqa: SIM115
+            self._csv = csv.writer(self._f)
+            self._csv.writerow(columns.header(units))
+        elif self.kind == "jsonl":
+            self._f = open(path, "wb")  # noqa: SIM115
+
+    def write(self, cols: Mapping[str, np.ndarray]) -> None:
+        if self.kind == "parquet":
+            import pyarrow.parquet as pq
+
+            table = to_arrow(cols)
+            if self._pq is None:
+                self._pq = pq.ParquetWriter(self.path, table.schema)
+            self._pq.write_table(table)
+            return
+        names = list(cols)
+        lists = [cols[n].tolist() for n in names]
+        for row in zip(*lists, strict=True):
+            if self.kind == "csv":
+                self._csv.writerow([_csv_cell(v) for v in row])
+            else:
+                rec = {n: (None if isinstance(v, float) and math.isnan(v) else v)
+                       for n, v in zip(names, row, strict=True)}  # fmt: skip
+                self._f.write(orjson.dumps(rec) + b"\n")
+
+    def close(self) -> None:
+        if self._pq is not None:
+            self._pq.close()
+        if self._f is not None:
+            self._f.close()
+
+
+def _csv_cell(v: Any) -> Any:
+    if isinstance(v, float):
+        return "" if math.isnan(v) else repr(v)
+    return v
+
+
+def csv_text(cols: Mapping[str, np.ndarray]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(list(cols))
+    for row in zip(*(v.tolist() for v in cols.values()), strict=True):
+        w.writerow([_csv_cell(v) for v in row])
+    return buf.getvalue()
