@@ -154,8 +154,11 @@ def read_tasks(path: str | Path, size: int) -> Iterator[list[dict[str, Any]]]:
         yield chunk
 
 
-def write_tasks(path: str | Path, tasks: Sequence[Mapping[str, Any]]) -> None:
-    """Tasks to a JSON Lines, CSV or Parquet file (flat dotted columns for the last two)."""
+def write_tasks(
+    path: str | Path, tasks: Sequence[Mapping[str, Any]], row_group_size: int | None = None
+) -> None:
+    """Tasks to a JSON Lines, CSV or Parquet file (flat dotted columns for the last two;
+    a Parquet row group is a partition of ``ssp batch`` on Dask)."""
     k = kind(path)
     if k == "jsonl":
         with open(path, "wb") as f:
@@ -173,7 +176,9 @@ def write_tasks(path: str | Path, tasks: Sequence[Mapping[str, Any]]) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    pq.write_table(pa.Table.from_pylist(rows), path)
+    # every column over every row (from_pylist would take the first row's keys only)
+    table = pa.table({name: [r.get(name) for r in rows] for name in names})
+    pq.write_table(table, path, row_group_size=row_group_size)
 
 
 def to_arrow(cols: Mapping[str, np.ndarray]) -> Any:
