@@ -57,8 +57,11 @@ def test_each_command_gives_the_tasks_and_problems_it_should() -> None:
         "mass_kg": pytest.approx(150 * 0.45359237),
     }
     assert t1["hand_loads"]["left"]["magnitude_n"] == pytest.approx(10 * 4.4482216152605)
-    assert t1["posture"]["trunk"] == {"flexion_deg": 48.0, "lateral_bend_deg": 0.0,
-                                      "axial_rotation_deg": 0.0}  # fmt: skip
+    assert t1["posture"]["trunk"] == {
+        "flexion_deg": 48.0,
+        "lateral_bend_deg": 0.0,
+        "axial_rotation_deg": 0.0,
+    }
     right = t1["posture"]["right"]
     assert right["upper_arm"] == {"vertical_deg": -60.0, "horizontal_deg": 69.0}
     assert right["forearm"] == {"vertical_deg": -45.0, "horizontal_deg": 104.0}
@@ -107,8 +110,7 @@ def test_the_right_side_and_the_trunk_map_to_this_model() -> None:
     r = threedsspp.parse(text)
     assert not r.problems, r.problems
     p = r.tasks[0]["posture"]
-    assert p["trunk"] == {"flexion_deg": 80.0, "lateral_bend_deg": 10.0,
-                          "axial_rotation_deg": 20.0}  # fmt: skip
+    assert p["trunk"] == {"flexion_deg": 80.0, "lateral_bend_deg": 10.0, "axial_rotation_deg": 20.0}
     assert p["left"]["forearm"] == {"vertical_deg": 10.0, "horizontal_deg": 30.0}
     assert p["left"]["upper_arm"]["vertical_deg"] == -90.0
     assert p["right"]["upper_arm"] == {"vertical_deg": 0.0, "horizontal_deg": 45.0}
@@ -133,9 +135,18 @@ def test_a_loc_frame_gives_the_posture_of_its_joint_centres() -> None:
     for k, name in enumerate(lm.LANDMARKS):
         loc[threedsspp.LOC_INDEX[name] - 1] = pts_m[k] * 100.0
     values = " ".join(f"{v:.10f}" for v in loc.ravel())
-    r = threedsspp.parse(f"3DSSPPBATCHFILE # DES 1 # ANT 0 1 # LOC {values} # HAN 0 -90 0 0 -90 0 #")
+    r = threedsspp.parse(
+        f"3DSSPPBATCHFILE # DES 1 # ANT 0 1 # LOC {values} # HAN 0 -90 0 0 -90 0 #"
+    )
     assert not r.problems, r.problems
-    got = lm.posture_row(r.tasks[0]["posture"])
+    loc_task = r.tasks[0]
+    if "landmarks" in loc_task:  # tasks that take joint centres carry them
+        assert loc_task["landmark_frame"] == {"up": "+z", "units": "m"}
+        got = lm.derive_posture(
+            np.array([[loc_task["landmarks"][n] for n in lm.LANDMARKS]])
+        ).angles_deg[0]
+    else:
+        got = lm.posture_row(loc_task["posture"])
     np.testing.assert_allclose(got, lm.posture_row(task["posture"]), atol=1e-6)
     note = r.notes[0]
     assert note["source"] == "LOC" and note["landmark_frame"] == {"up": "+z", "units": "m"}
@@ -167,8 +178,9 @@ def test_import_over_http(client) -> None:  # type: ignore[no-untyped-def]
     direct = client.post("/v1/analyses:batch", json={"items": body["tasks"]}).json()["items"]
     assert items == direct
     # CSV, English units
-    r = client.post("/v1/imports/3dsspp?units=english", content=FILE,
-                    headers={**headers, "accept": "text/csv"})  # fmt: skip
+    r = client.post(
+        "/v1/imports/3dsspp?units=english", content=FILE, headers={**headers, "accept": "text/csv"}
+    )
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")
     rows = list(csv.DictReader(io.StringIO(r.text)))
     assert len(rows) == 3
@@ -182,8 +194,11 @@ def test_import_problems_over_http(client, problem) -> None:  # type: ignore[no-
     assert r.headers["content-type"].startswith("application/problem+json")
     r = client.post("/v1/imports/3dsspp", json={"a": 1})
     assert r.status_code == 415
-    r = client.post("/v1/imports/3dsspp", content=b"3DSSPPBATCHFILE \xff",
-                    headers={"content-type": "text/plain"})  # fmt: skip
+    r = client.post(
+        "/v1/imports/3dsspp",
+        content=b"3DSSPPBATCHFILE \xff",
+        headers={"content-type": "text/plain"},
+    )
     assert r.status_code == 400
 
 
@@ -209,7 +224,8 @@ def test_batch_csv_round_trip(client) -> None:  # type: ignore[no-untyped-def]
         assert float(row["friction_required"]) == res["balance"]["friction_required"]
         knee = [res["strength"][j]["percent_capable"] for j in ("right_knee", "left_knee")]
         assert float(row["knee_min_percent_capable"]) == min(knee)
-    english = client.post("/v1/analyses:batch?units=english", json={"items": items},
-                          headers={"accept": "text/csv"}).text  # fmt: skip
+    english = client.post(
+        "/v1/analyses:batch?units=english", json={"items": items}, headers={"accept": "text/csv"}
+    ).text
     erow = next(csv.DictReader(io.StringIO(english)))
     assert float(erow["stature_in"]) == pytest.approx(float(rows[0]["stature_m"]) / 0.0254)

@@ -62,8 +62,21 @@ def test_batch_in_process_round_trips_every_format(tmp_path: Path) -> None:
     expected = tables.analyze_records(tasks)
     for ext in ("jsonl", "csv", "parquet"):
         out = tmp_path / f"out-{ext}.csv"
-        assert cli.main(["batch", str(tmp_path / f"in.{ext}"), "-o", str(out), "--in-process",
-                         "--partition", "7", "-q"]) == 0  # fmt: skip
+        assert (
+            cli.main(
+                [
+                    "batch",
+                    str(tmp_path / f"in.{ext}"),
+                    "-o",
+                    str(out),
+                    "--in-process",
+                    "--partition",
+                    "7",
+                    "-q",
+                ]
+            )
+            == 0
+        )
         rows = list(csv.DictReader(out.open()))
         assert len(rows) == len(tasks)
         assert rows[5]["error"] != "" and rows[5]["l5s1_compression_n"] == ""
@@ -85,8 +98,9 @@ def test_dask_equals_in_process(tmp_path: Path) -> None:
     for name in a.column_names:
         x, y = a.column(name).to_pylist(), b.column(name).to_pylist()
         if a.schema.field(name).type == pa.float64():
-            np.testing.assert_allclose(np.array(x, float), np.array(y, float), rtol=1e-12,
-                                       atol=1e-12)  # fmt: skip
+            np.testing.assert_allclose(
+                np.array(x, float), np.array(y, float), rtol=1e-12, atol=1e-12
+            )
         else:
             assert x == y, name
     lines = (tmp_path / "dask.jsonl").read_text().splitlines()
@@ -106,8 +120,14 @@ def test_motion_csv_and_json(tmp_path: Path, capsys) -> None:  # type: ignore[no
     f = tmp_path / "m.csv"
     with f.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow([*frames.LANDMARK_COLUMNS, "hand_loads.right.magnitude_n",
-                    "hand_loads.right.vertical_deg", "hand_loads.right.horizontal_deg"])  # fmt: skip
+        w.writerow(
+            [
+                *frames.LANDMARK_COLUMNS,
+                "hand_loads.right.magnitude_n",
+                "hand_loads.right.vertical_deg",
+                "hand_loads.right.horizontal_deg",
+            ]
+        )
         for k in range(3):
             w.writerow([*(pts + 0.01 * k).ravel().tolist(), 10 * k, -90, 90])
     assert cli.main(["motion", str(f), "--rate-hz", "30", "--print-request"]) == 0
@@ -115,8 +135,9 @@ def test_motion_csv_and_json(tmp_path: Path, capsys) -> None:  # type: ignore[no
     assert req["rate_hz"] == 30 and len(req["frames"]) == 3
     assert req["landmark_frame"] == {"up": "+z", "units": "m"}
     assert req["frames"][2]["hand_loads"]["right"]["magnitude_n"] == 20
-    np.testing.assert_allclose(req["frames"][1]["landmarks"]["left_knee"],
-                               pts[lm.LANDMARK["left_knee"]] + 0.01)  # fmt: skip
+    np.testing.assert_allclose(
+        req["frames"][1]["landmarks"]["left_knee"], pts[lm.LANDMARK["left_knee"]] + 0.01
+    )
     # the angle form
     g = tmp_path / "a.csv"
     row = lm.posture_row(threedsspp.parse(FILE).tasks[0]["posture"])

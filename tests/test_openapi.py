@@ -20,8 +20,9 @@ def request_examples() -> list[tuple[str, str, str, dict[str, Any]]]:
     for path, item in SCHEMA["paths"].items():
         for method, op in item.items():
             content = op.get("requestBody", {}).get("content", {})
-            for name, example in content.get("application/json", {}).get("examples", {}).items():
-                found.append((method, path, name, example))
+            for media in ("application/json", "text/plain"):  # text: the 3DSSPP import
+                for name, example in content.get(media, {}).get("examples", {}).items():
+                    found.append((method, path, name, {**example, "x-media-type": media}))
     return found
 
 
@@ -31,7 +32,10 @@ EXAMPLES = request_examples()
 def response_schema(method: str, path: str, status: int) -> tuple[str, dict[str, Any]]:
     """The documented media type and schema of a response (validatable on its own)."""
     response = SCHEMA["paths"][path][method]["responses"][str(status)]
-    ((media_type, content),) = response["content"].items()
+    # JSON first: a batch's 200 may also be text/csv (Accept: text/csv)
+    media_type, content = next(
+        (m, c) for m, c in response["content"].items() if m != "text/csv"
+    )
     return media_type, {**content["schema"], "components": SCHEMA["components"]}
 
 
@@ -62,7 +66,11 @@ def test_every_operation_has_examples():
 )
 def test_example_answers_what_it_documents(client, method, path, name, example):
     status = example.get("x-expected-status", 200)
-    r = client.request(method, path, json=example["value"])
+    if example["x-media-type"] == "text/plain":
+        headers = {"content-type": "text/plain"}
+        r = client.request(method, path, content=example["value"], headers=headers)
+    else:
+        r = client.request(method, path, json=example["value"])
     assert r.status_code == status, r.text[:500]
     media_type, schema = response_schema(method, path, status)
     assert r.headers["content-type"].startswith(media_type)
@@ -79,6 +87,7 @@ def test_operation_ids_are_clean():
         [
             "analyze_task",
             "analyze_batch",
+            "import_3dsspp",
             "max_load",
             "l4l5_distribution",
             "get_populations",

@@ -109,20 +109,20 @@ MAX_LOAD_CAP_FACTOR = 1.0 - 1e-9
 # segments 0.02 m long to ~1e-11 deg).
 LANDMARK_COORDINATE_MAX_M = 100.0
 MM_PER_M = 1000.0
-# MODEL.md §13.2: the hips' horizontal separation must be at least 0.02 m. The same
+# docs/model.md §13.2: the hips' horizontal separation must be at least 0.02 m. The same
 # 2 cm serves every other direction taken between two landmarks (trunk, shoulder line,
 # arm segments, the legs' sagittal projections): joint centres estimated by motion
 # capture or video are good to 1-2 cm, so two landmarks closer than that give a
 # direction that is noise.
 LANDMARK_MIN_SEPARATION_M = 0.02
-# MODEL.md §13.4: a segment whose unit vector's horizontal part is shorter than this is
+# docs/model.md §13.4: a segment whose unit vector's horizontal part is shorter than this is
 # vertical, and its azimuth is reported as 90.
 LANDMARK_VERTICAL_EPS = 1e-9
 # A derived angle this close outside a §3 range is put on the range's end: landmarks
 # built in floating point from an in-range posture land outside by rounding (~1e-13
 # deg: f = 0 gives t_z = -1e-17), and the round trip is promised to 1e-9 deg.
 LANDMARK_ANGLE_ROUNDING_DEG = 1e-9
-# MODEL.md §13.7 warnings: landmark_length_mismatch beyond 20 % of the model's link;
+# docs/model.md §13.7 warnings: landmark_length_mismatch beyond 20 % of the model's link;
 # leg_out_of_sagittal_plane beyond 15 deg (asin(|v_x| / |v|)).
 WARN_LANDMARK_LENGTH_MISMATCH = 0.20
 WARN_LEG_OUT_OF_SAGITTAL_DEG = 15.0

@@ -29,6 +29,9 @@ from ..posture import LEFT, RIGHT, limb_direction, trunk_axes
 from ..task import Task
 
 MAGIC = "3DSSPPBATCHFILE"
+#: whether a task may give ``landmarks`` instead of ``posture`` (docs/model.md §13): a
+#: LOC frame's task then carries its joint centres; otherwise the derived posture
+TAKES_LANDMARKS = "landmarks" in Task.model_fields
 
 
 class NotABatchFile(ValueError):
@@ -437,10 +440,15 @@ class _Reader:
                     f"frame {fr.number} has no posture (no JOA or LOC record so far); no task",
                 )
             return
-        task: dict[str, Any] = {
-            "subject": st.subject or {"sex": "male", "percentile": 50.0},
-            "posture": st.posture,
-        }
+        task: dict[str, Any] = {"subject": st.subject or {"sex": "male", "percentile": 50.0}}
+        note_landmarks = st.posture_note.get("landmarks")
+        if note_landmarks is not None and TAKES_LANDMARKS:
+            # a LOC frame is joint centres: the task gives them, and the analysis derives
+            # (and reports) the posture and the landmark fit itself
+            task["landmarks"] = note_landmarks
+            task["landmark_frame"] = st.posture_note["landmark_frame"]
+        else:
+            task["posture"] = st.posture
         if st.hand_loads is not None:
             task["hand_loads"] = st.hand_loads
         if st.support is not None:
