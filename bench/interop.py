@@ -93,6 +93,22 @@ def _peak(dask_worker: Any) -> int:
     return int(dask_worker._ssp_rss["peak"])  # type: ignore[attr-defined]
 
 
+def _write(path: Path, n: int, partition: int) -> None:
+    """n tasks as Parquet, a row group per partition, written a partition at a time."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    writer = None
+    for start in range(0, n, partition):
+        rows = [tables.flatten(t) for t in tasks(min(partition, n - start), seed=start)]
+        table = pa.table({name: [r[name] for r in rows] for name in rows[0]})
+        if writer is None:
+            writer = pq.ParquetWriter(path, table.schema)
+        writer.write_table(table, row_group_size=partition)
+    if writer is not None:
+        writer.close()
+
+
 def run(sizes: list[int], workers: int, partition: int) -> list[dict[str, Any]]:
     rows = []
     with tempfile.TemporaryDirectory() as d, scale.client(workers) as c:
@@ -101,7 +117,7 @@ def run(sizes: list[int], workers: int, partition: int) -> list[dict[str, Any]]:
         tables.analyze_records(tasks(10))  # and this process
         for n in sizes:
             inp = Path(d) / f"in-{n}.parquet"
-            tables.write_tasks(inp, tasks(n), row_group_size=partition)
+            _write(inp, n, partition)
             t0 = time.perf_counter()
             scale.run_local(inp, Path(d) / "local.parquet", partition=partition)
             local_s = time.perf_counter() - t0

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import encode
 from ..balance import STATUSES as BALANCE_STATUSES
 from ..data import constants as K
 from ..errors import InvalidInput
@@ -181,6 +182,10 @@ def table(a: Analyses, units: str = "si") -> dict[str, np.ndarray]:
     """Every column of a batch result as an array (n,): floats (NaN where no value or
     where the task failed) or object arrays of text ("" where none)."""
     out: dict[str, np.ndarray] = {}
+    # the JSON's numbers: where the encoder reports round-off as 0, so does the CSV
+    denoise = getattr(encode, "denoised", None)
+    if denoise is not None:
+        a = denoise(a)
     failed = ~np.asarray(a.ok, dtype=bool)
     for c in COLUMNS:
         v = np.asarray(c.get(a))
