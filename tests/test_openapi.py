@@ -33,9 +33,7 @@ def response_schema(method: str, path: str, status: int) -> tuple[str, dict[str,
     """The documented media type and schema of a response (validatable on its own)."""
     response = SCHEMA["paths"][path][method]["responses"][str(status)]
     # JSON first: a batch's 200 may also be text/csv (Accept: text/csv)
-    media_type, content = next(
-        (m, c) for m, c in response["content"].items() if m != "text/csv"
-    )
+    media_type, content = next((m, c) for m, c in response["content"].items() if m != "text/csv")
     return media_type, {**content["schema"], "components": SCHEMA["components"]}
 
 
