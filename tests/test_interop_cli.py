@@ -184,3 +184,14 @@ def test_motion_c3d(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-
     assert code in (0, 3)
     if code == 3:
         assert "not available yet" in capsys.readouterr().err
+
+
+def test_usage_errors(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    assert cli.main(["batch", str(tmp_path / "in.txt"), "-o", str(tmp_path / "o.csv")]) == 2
+    assert "not .jsonl, .csv or .parquet" in capsys.readouterr().err
+    f = tmp_path / "not.txt"
+    f.write_text("hello")
+    assert cli.main(["import-3dsspp", str(f)]) == 1
+    assert "3DSSPPBATCHFILE" in capsys.readouterr().err
+    args = cli.parser().parse_args(["serve"])
+    assert args.run is cli.cmd_serve
