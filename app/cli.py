@@ -112,18 +112,19 @@ def cmd_motion(args: argparse.Namespace) -> int:
     if args.print_request:
         _dump(req)
         return 0
-    try:
-        from ssp_core import motion  # type: ignore[attr-defined]
-    except ImportError:
-        return _fail(
-            "motion analysis is not available yet in this version of ssp_core "
-            "(ssp_core.motion); --print-request writes the motion request",
-            EXIT_UNAVAILABLE,
-        )
     import ssp_core
 
+    # the motion model (docs/model.md §14) and its JSON shape, where this ssp_core has them
+    analyze_motion = getattr(ssp_core, "analyze_motion", None)
+    encode_motion = getattr(ssp_core.encode, "motion", None)
+    if analyze_motion is None or encode_motion is None:
+        return _fail(
+            "motion analysis is not available yet in this version of ssp_core "
+            "(ssp_core.analyze_motion); --print-request writes the motion request",
+            EXIT_UNAVAILABLE,
+        )
     try:
-        _dump(motion.analyze_motion(req))
+        _dump(encode_motion(analyze_motion(req)))
     except ssp_core.InvalidInput as exc:
         return _fail(f"{args.file}: {_errors(exc)}")
     return 0
