@@ -53,7 +53,9 @@ _BODY_DOC = {
         "records `KEYWORD fields… #` (DES ANT JOA HAN LOC SUP AUT FRM; COM PAU EXP ignored).",
         "content": {
             "text/plain": {
-                "schema": {"type": "string"},
+                # what parse requires of the text: anything after the first token is
+                # read record by record, each bad record a problem in a 200
+                "schema": {"type": "string", "pattern": r"^\s*3DSSPPBATCHFILE(#|\s|$)"},
                 "examples": {"two_frames": {"summary": "two frames", "value": EXAMPLE_FILE}},
             }
         },

@@ -141,7 +141,7 @@ _FIELDS: dict[str, tuple[int, ...] | None] = {
 }
 _IGNORED = ("COM", "PAU", "EXP")
 _MODEL_RECORDS = ("ANT", "JOA", "LOC", "HAN", "SUP")
-_TOKEN = re.compile(r"\S+")
+_TOKEN = re.compile(r"#|[^\s#]+")
 
 # the unit-length geometry a JOA posture is drawn with to go through §13: any sizes do
 # (angles depend only on directions) as long as every segment is far over the 2 cm
@@ -195,14 +195,9 @@ def records(text: str) -> tuple[list[_Record], list[Problem]]:
     """The records of a batch file; NotABatchFile if its first token is not the magic."""
     tokens: list[tuple[int, str]] = []
     for n, text_line in enumerate(text.splitlines(), start=1):
-        for m in _TOKEN.finditer(text_line):
-            tok = m.group()
-            # "#" ends a record even when written against its last field ("90#")
-            if tok.endswith("#") and tok != "#":
-                tokens.append((n, tok[:-1]))
-                tokens.append((n, "#"))
-            else:
-                tokens.append((n, tok))
+        # "#" is a token of its own wherever it stands: it ends a record even when
+        # written against a field ("90#", "3DSSPPBATCHFILE#")
+        tokens.extend((n, m.group()) for m in _TOKEN.finditer(text_line))
     if not tokens or tokens[0][1].upper() != MAGIC:
         first = tokens[0][1][:40] if tokens else "(nothing)"
         raise NotABatchFile(f"a 3DSSPP batch file starts with {MAGIC}; this one with {first!r}")
