@@ -37,7 +37,8 @@ SOLUTIONS = ("min_intensity", "min_compression")
 def documented(path: str, status: int, body: Any, method: str = "post") -> None:
     """``body`` fits the committed schema's response ``status`` of the operation."""
     response = SCHEMA["paths"][path][method]["responses"][str(status)]
-    ((_, content),) = response["content"].items()
+    # the JSON (or problem) content: a batch's 200 may also be text/csv
+    content = next(c for m, c in response["content"].items() if m != "text/csv")
     validator = jsonschema_rs.Draft202012Validator(
         {**content["schema"], "components": SCHEMA["components"]}
     )

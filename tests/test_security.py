@@ -25,6 +25,7 @@ import pytest
 import ssp_core
 from app import examples, security
 from app.main import create_app
+from app.routes import imports
 from app.security import CHALLENGE, HEADER, SCHEME, KeyRing
 from app.settings import Settings
 from tests.conftest import running
@@ -46,6 +47,7 @@ BODIES: dict[str, Any] = {
     "/v1/analyses:batch": {"items": [examples.WE1]},
     "/v1/lowback/l4l5": examples.L4L5_EXAMPLES["api"]["value"],
     "/v1/analyses:max-load": examples.MAX_LOAD_EXAMPLES["we2"]["value"],
+    "/v1/imports/3dsspp": imports.EXAMPLE_FILE,  # text/plain
 }
 OPEN = [
     "/livez",
@@ -59,6 +61,9 @@ OPEN = [
 
 def call(client, method: str, path: str, key: str | bytes | None = None):
     headers = {} if key is None else {HEADER: key}
+    if method == "POST" and isinstance(BODIES[path], str):
+        headers["content-type"] = "text/plain"
+        return client.post(path, content=BODIES[path], headers=headers)
     if method == "POST":
         return client.post(path, json=BODIES[path], headers=headers)
     return client.get(path, headers=headers)
