@@ -157,7 +157,7 @@ def test_motion_c3d(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-
         for d, tag in ((-0.02, "A"), (0.02, "B")):
             labels.append(f"{name[:6]}{k}{tag}")
             data.append((pts_m[k] + [d, 0, 0]) * 1000.0)
-    n_frames = 4
+    n_frames = 12  # a motion has at least 10 frames
     c = ezc3d.c3d()
     c["parameters"]["POINT"]["RATE"]["value"] = [50.0]
     c["parameters"]["POINT"]["LABELS"]["value"] = labels
@@ -179,11 +179,14 @@ def test_motion_c3d(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-
     # the posture of those landmarks is the task's
     d = lm.derive_posture(got[None])
     assert d.errors[0] is None
-    # without ssp_core.motion the analysis is refused clearly (exit 3) or runs
+    # the motion analysed where the core has motions; else refused clearly (exit 3)
     code = cli.main(["motion", str(path), "--markers", str(mfile)])
-    assert code in (0, 3)
-    if code == 3:
-        assert "not available yet" in capsys.readouterr().err
+    captured = capsys.readouterr()
+    if hasattr(ssp_core, "analyze_motion"):
+        assert code == 0, captured.err
+        assert json.loads(captured.out)["frames"] == n_frames
+    else:
+        assert code == 3 and "not available yet" in captured.err
 
 
 def test_usage_errors(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
