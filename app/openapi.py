@@ -70,6 +70,7 @@ TAGS = [
     {"name": "low back", "description": "The L4/L5 muscle model on its own."},
     {"name": "figures", "description": "Analyses drawn as SVG figures."},
     {"name": "reference", "description": "The tables the model uses."},
+    {"name": "imports", "description": "Other tools' files (3DSSPP batch files) as tasks."},
     {"name": "operations", "description": "Health and metrics."},
 ]
 
