@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Callable, Coroutine
+from collections.abc import Callable, Coroutine, Mapping
 from email.message import Message
 from typing import Any
 
@@ -30,6 +30,7 @@ from .errors import (
     INVALID_ENCODING,
     INVALID_JSON,
     UNSUPPORTED_MEDIA_TYPE,
+    VALIDATION,
     ProblemError,
     field_error,
     internal_error_response,
@@ -146,6 +147,41 @@ class JSONBodyRequest(Request):
 PASS_THROUGH = (StarletteHTTPException, RequestValidationError, InvalidInput)
 
 
+# Operations that also take a body in another media type, and the function that turns it
+# (and the query) into their JSON body; a ValueError it raises is the client's 422.
+BODY_CONVERTERS: dict[str, tuple[str, Callable[[bytes, Mapping[str, str]], bytes]]] = {}
+
+
+def _media_type(request: Request) -> str:
+    return request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
+
+
+async def _converted(
+    request: Request, convert: Callable[[bytes, Mapping[str, str]], bytes]
+) -> Request:
+    """``request`` with its body converted to JSON (and declared so)."""
+    try:
+        body = convert(await request.body(), request.query_params)
+    except ValueError as exc:
+        raise ProblemError(
+            VALIDATION, str(exc), [field_error("", str(exc), "see the operation's description")]
+        ) from None
+    scope = dict(request.scope)
+    scope["headers"] = [
+        (k, v) for k, v in request.scope["headers"] if k not in (b"content-type", b"content-length")
+    ] + [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
+    sent = False
+
+    async def receive() -> dict[str, Any]:
+        nonlocal sent
+        if sent:
+            return {"type": "http.disconnect"}
+        sent = True
+        return {"type": "http.request", "body": body, "more_body": False}
+
+    return Request(scope, receive)
+
+
 class Route(APIRoute):
     """An ``APIRoute`` with the plumbing above."""
 
@@ -153,8 +189,12 @@ class Route(APIRoute):
         handler = super().get_route_handler()
         takes_body = self.body_field is not None
 
+        convert = BODY_CONVERTERS.get(self.path_format)
+
         async def route_handler(request: Request) -> Response:
-            if takes_body:
+            if convert is not None and _media_type(request) == convert[0]:
+                request = await _converted(request, convert[1])
+            elif takes_body:
                 check_content_type(request)
             try:
                 return await handler(JSONBodyRequest(request.scope, request.receive))

@@ -202,6 +202,11 @@ def valid_motions_are_analysed(ctx, response, case) -> bool | None:
     if 200 <= response.status_code < 300:
         return True
     assert response.status_code == 422, (response.status_code, response.text[:500])
+    if case.media_type == "text/csv":
+        # a schema-valid CSV body is any string; the rows it needs are in the operation's
+        # description, and a string without them is a 422 saying what is missing
+        assert response.json()["detail"], response.text[:500]
+        return True
     for pointer, kind in _problem_pointers(response):
         assert (
             pointer == "/smoothing/cutoff_hz"

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
+import orjson
 from fastapi import APIRouter, Body, Query, Request, Response
 
 import ssp_core
 from ssp_core import motion as motion_mod
+from ssp_core.data import constants as K
 from ssp_core.motion import Motion
 
 from .. import motion_schemas
@@ -17,9 +20,50 @@ from ..errors import MOTION_TOO_LARGE, ProblemError, field_error
 from ..examples import MOTION_EXAMPLES
 from ..metrics import Metrics
 from ..openapi import problem_responses
-from ..routing import JSONResponse, Route
+from ..routing import BODY_CONVERTERS, JSONResponse, Route
 
 router = APIRouter(prefix="/v1", tags=["motions"], route_class=Route)
+
+CSV_QUERY_TEXT = {
+    "rate_hz": "For a text/csv body (required there): the frame rate, Hz.",
+    "sex": "For a text/csv body: the subject's sex.",
+    "percentile": "For a text/csv body: the subject's population percentile.",
+    "up": "For a text/csv body of landmark columns: the lab's up axis.",
+    "units": "For a text/csv body of landmark columns: their units.",
+}
+CSV_EXAMPLE = (
+    "trunk_flexion_deg,trunk_lateral_bend_deg,trunk_axial_rotation_deg,"
+    "right_upper_arm_vertical_deg,right_forearm_vertical_deg,left_upper_arm_vertical_deg,"
+    "left_forearm_vertical_deg,right_upper_arm_horizontal_deg,right_forearm_horizontal_deg,"
+    "left_upper_arm_horizontal_deg,left_forearm_horizontal_deg,right_upper_leg_deg,"
+    "right_lower_leg_deg,left_upper_leg_deg,left_lower_leg_deg,held_mass_kg.right,"
+    "held_mass_kg.left\n"
+    + "".join(f"{90 - 6 * k},0,0,-90,-90,-90,-90,90,90,90,90,90,90,90,90,5,5\n" for k in range(12))
+)
+
+
+def csv_motion_body(body: bytes, query: Mapping[str, str]) -> bytes:
+    """A text/csv motion (the body and the request's query) as the JSON motion request;
+    ValueError says what is wrong with it."""
+    from ssp_core.interop import frames as frames_mod
+
+    try:
+        text = body.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"byte {exc.start} of the body is not valid UTF-8") from None
+    rate = query.get("rate_hz")
+    if rate is None:
+        raise ValueError("a text/csv motion needs its frame rate: the rate_hz query parameter")
+    try:
+        rate_hz = float(rate)
+        percentile = float(query.get("percentile", "50"))
+    except ValueError:
+        raise ValueError("rate_hz and percentile must be numbers") from None
+    subject = {"sex": query.get("sex", "male"), "percentile": percentile}
+    frame = {"up": query.get("up", "+z"), "units": query.get("units", "m")}
+    req = frames_mod.csv_request(text, rate_hz, subject, frame)
+    return orjson.dumps(req)
+
 
 # Each frame's two full analyses are about 18 KB of JSON (and ten times that as Python
 # objects while the answer is built): frames_detail is offered for motions up to this
@@ -50,11 +94,30 @@ def _joined(
     summary="Analyse a lifting motion",
     response_description="The static and dynamic series, their peaks and verdicts.",
     responses=problem_responses(400, 401, 413, 415, 422, 503, path="/v1/motions"),
+    openapi_extra={
+        "requestBody": {
+            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_EXAMPLE}}
+        }
+    },
 )
 async def analyze_motion(
     request: Request,
     motion: Annotated[Motion, Body(openapi_examples=MOTION_EXAMPLES)],
     include: Annotated[Literal["frames"] | None, Query(description=INCLUDE_TEXT)] = None,
+    rate_hz: Annotated[
+        float | None,
+        Query(
+            description=CSV_QUERY_TEXT["rate_hz"],
+            ge=K.MOTION_RATE_RANGE_HZ[0],
+            le=K.MOTION_RATE_RANGE_HZ[1],
+        ),
+    ] = None,
+    sex: Annotated[Literal["male", "female"], Query(description=CSV_QUERY_TEXT["sex"])] = "male",
+    percentile: Annotated[
+        float, Query(description=CSV_QUERY_TEXT["percentile"], ge=1, le=99)
+    ] = 50.0,
+    up: Annotated[Literal["+z", "+y"], Query(description=CSV_QUERY_TEXT["up"])] = "+z",
+    units: Annotated[Literal["m", "mm"], Query(description=CSV_QUERY_TEXT["units"])] = "m",
 ) -> Response:
     """A lift as it is recorded: frames (postures or landmarks) at a constant rate,
     smoothed, each analysed statically and with its inertial loads (d'Alembert: -m a at
@@ -66,6 +129,12 @@ async def analyze_motion(
     subject off the ground) is a 422 naming the frame (`/frames/k/…`); more frames than
     the service's limit (20 000 by default), or `include=frames` for more than 2 000
     frames, is a 413.
+
+    The body may also be `text/csv`: one row per frame, a column per landmark coordinate
+    (`right_hand_x`, `right_hand_y`, `right_hand_z`, … for the 12 joint centres) or per
+    posture angle (`trunk_flexion_deg`, `right_upper_arm_vertical_deg`, …), and optional
+    columns such as `held_mass_kg.right`; the frame rate, subject and lab frame come from
+    the query (`rate_hz` required).
     """
     detail = include == "frames"
     return JSONResponse(await motion_result(request, motion, detail))
@@ -116,3 +185,6 @@ async def motion_result(request: Request, motion: Motion, detail: bool) -> dict[
         raise
     metrics.count_analyses(ok=2 * n, invalid=0)
     return result
+
+
+BODY_CONVERTERS["/v1/motions"] = ("text/csv", csv_motion_body)

@@ -144,3 +144,16 @@ def read(
         frames, rate, unit = c3d_frames(p, markers)
         return request(frames, rate_hz or rate, subj, {"up": up, "units": unit})
     raise ValueError(f"{path}: not .json, .csv or .c3d")
+
+
+def csv_request(
+    text: str,
+    rate_hz: float,
+    subject: Mapping[str, Any],
+    landmark_frame: Mapping[str, str] | None = None,
+) -> dict[str, Any]:
+    """A motion request from a CSV text (one row per frame, as :func:`csv_frames` reads
+    it); landmark columns are in ``landmark_frame`` (default Z up, metres)."""
+    frames, form = csv_frames(text)
+    frame = dict(landmark_frame or {"up": "+z", "units": "m"}) if form == "landmarks" else None
+    return request(frames, rate_hz, subject, frame)

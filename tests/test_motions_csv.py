@@ -1,0 +1,74 @@
+"""POST /v1/motions with a text/csv body: one row per frame, the rest from the query."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+from app.routes.motions import CSV_EXAMPLE
+from ssp_core import landmarks as L
+
+
+def _json_of_csv(text: str) -> dict:
+    """The JSON motion a client would send for the example CSV (same frames)."""
+    rows = list(csv.DictReader(io.StringIO(text)))
+    frames = []
+    for r in rows:
+        row = [float(r[p.strip("/").replace("/", "_")]) for p in L.ANGLES]
+        frames.append(
+            {
+                "posture": L.posture_dict(row),
+                "held_mass_kg": {
+                    "right": float(r["held_mass_kg.right"]),
+                    "left": float(r["held_mass_kg.left"]),
+                },
+            }
+        )
+    return {"subject": {"sex": "female", "percentile": 25.0}, "rate_hz": 30.0, "frames": frames}
+
+
+def test_a_csv_motion_is_the_json_motion_of_its_rows(client) -> None:
+    r = client.post(
+        "/v1/motions?rate_hz=30&sex=female&percentile=25",
+        content=CSV_EXAMPLE,
+        headers={"content-type": "text/csv"},
+    )
+    assert r.status_code == 200, r.text
+    want = client.post("/v1/motions", json=_json_of_csv(CSV_EXAMPLE)).json()
+    assert r.json() == want
+    assert r.json()["frames"] == 12
+
+
+def test_a_csv_motion_by_landmark_columns(client) -> None:
+    header = ",".join(f"{n}_{c}" for n in L.LANDMARKS for c in "xyz")
+    points = L.EXAMPLE
+    row = ",".join(str(v) for n in L.LANDMARKS for v in points[n])
+    text = header + "\n" + "\n".join([row] * 10) + "\n"
+    r = client.post("/v1/motions?rate_hz=50", content=text, headers={"content-type": "text/csv"})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["frames"] == 10
+    # a motion that stands still: the dynamic analysis is the static one
+    assert (
+        body["peak_ratio"]["l5s1_compression"] == 1.0
+        or abs(body["peak_ratio"]["l5s1_compression"] - 1.0) < 1e-9
+    )
+
+
+def test_bad_csv_motions_are_422_not_500(client, problem) -> None:
+    cases = [
+        ("/v1/motions", CSV_EXAMPLE, "rate_hz"),  # no rate
+        ("/v1/motions?rate_hz=30", "a,b\n1,2\n", "right_hand_x"),  # no known columns
+        ("/v1/motions?rate_hz=30", "", "no frames"),  # empty
+        ("/v1/motions?rate_hz=abc", CSV_EXAMPLE, "number"),
+    ]
+    for url, text, word in cases:
+        body = problem(client.post(url, content=text, headers={"content-type": "text/csv"}), 422)
+        assert word in body["detail"], body
+    # a row too few: the motion's own rule (at least 10 frames), named as JSON would be
+    short = "\n".join(CSV_EXAMPLE.splitlines()[:5]) + "\n"
+    body = problem(
+        client.post("/v1/motions?rate_hz=30", content=short, headers={"content-type": "text/csv"}),
+        422,
+    )
+    assert body["errors"][0]["pointer"] == "/frames"
