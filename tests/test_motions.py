@@ -20,28 +20,13 @@ from ssp_core.anthropometry import Bodies
 from ssp_core.data import constants as K
 from ssp_core.landmarks import ANGLES, LANDMARKS, landmarks_of_posture, posture_dict, posture_row
 from ssp_core.statics import WEIGHT_FRACTION
-from tests import motion_examples as W
+from tests.worked_examples import MOTIONS
 
 # --- the worked examples --------------------------------------------------------------------
 
 
-def _motion(head: dict[str, Any], frame: dict[str, Any], flexion: list[float]) -> dict[str, Any]:
-    frames = []
-    for f in flexion:
-        fr = copy.deepcopy(frame)
-        fr["posture"]["trunk"]["flexion_deg"] = f
-        frames.append(fr)
-    return {**copy.deepcopy(head), "frames": frames}
-
-
-WORKED = {
-    "WE7": (_motion(W.MOTION_WE7, W.FRAME_WE7, W.FLEXION_WE7_DEG), W.VALUES_WE7),
-    "WE8": (_motion(W.MOTION_WE8, W.FRAME_WE8, W.FLEXION_WE8_DEG), W.VALUES_WE8),
-    "WE7_no_smoothing": (
-        _motion(W.MOTION_WE7_NONE, W.FRAME_WE7_NONE, W.FLEXION_WE7_NONE_DEG),
-        W.VALUES_WE7_NONE,
-    ),
-}
+# the one copy of the worked examples (tests/worked_examples.py): (motion, values)
+WORKED = {name: (example["motion"], example["values"]) for name, example in MOTIONS.items()}
 
 
 def _lookup(body: dict[str, Any], key: str) -> Any:
