@@ -16,31 +16,15 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from app.examples import WE1
 from ssp_core import Task, analysis, analyze, encode, linkage, max_load, statics
 from ssp_core import strength as strength_mod
 from ssp_core import summary as summary_mod
 
 from .tasks import FLOOR_LIFT
 
-# the worked examples' postures of docs/model.md §17 and a realistic floor lift
-TASKS: dict[str, dict[str, Any]] = {
-    "floor lift": FLOOR_LIFT,
-    "WE1 erect": {
-        "subject": {"sex": "male", "percentile": 50},
-        "posture": {
-            "trunk": {"flexion_deg": 90, "lateral_bend_deg": 0, "axial_rotation_deg": 0},
-            **{
-                s: {
-                    "upper_arm": {"vertical_deg": -90, "horizontal_deg": 90},
-                    "forearm": {"vertical_deg": -90, "horizontal_deg": 90},
-                    "upper_leg_deg": 90,
-                    "lower_leg_deg": 90,
-                }
-                for s in ("right", "left")
-            },
-        },
-    },
-}
+# a realistic floor lift and WE1's posture of docs/model.md §17 (erect, no hand loads)
+TASKS: dict[str, dict[str, Any]] = {"floor lift": FLOOR_LIFT, "WE1 erect": WE1}
 
 
 def _median_s(fn: Callable[[], Any], repeats: int) -> float:

@@ -15,6 +15,7 @@ from fastapi.testclient import TestClient
 from app.main import create_app
 from app.settings import Settings
 from tests import hypothesis_profiles
+from tests.browser_support import ARGS, CHROMIUM
 
 # Tests share large batches over processes only where they say so: a pool per test app
 # would cost seconds each (the service's default is one process per CPU).
@@ -135,3 +136,27 @@ def assert_problem(response: Any, status: int, slug: str | None = None) -> dict[
 def problem() -> Callable[..., dict[str, Any]]:
     """``problem(response, status, slug)``: assert a problem+json and return its body."""
     return assert_problem
+
+
+@pytest.fixture(scope="module")
+def server_url() -> Iterator[str]:
+    from app.main import create_app
+    from app.settings import Settings
+
+    app = create_app(Settings.model_construct())
+    with serving(app) as port:
+        yield f"http://127.0.0.1:{port}"
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[object]:
+    if not CHROMIUM.exists():
+        pytest.skip(f"{CHROMIUM} is absent (apt-get install -y chromium)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
+        try:
+            yield b
+        finally:
+            b.close()

@@ -13,7 +13,6 @@ import contextlib
 import json
 import os
 import statistics
-from collections.abc import Iterator
 from pathlib import Path
 from urllib.parse import urlsplit
 
@@ -23,39 +22,13 @@ from app.examples import ANALYSIS_EXAMPLES
 from app.figures import motion_svg, posture_svg
 from tests.support import analysis_json
 
-from .conftest import serving
 from .support import motion_json
-from .test_browser import ARGS, CHROMIUM
 
 pytestmark = pytest.mark.browser
 
 UI_TIMEOUT_MS = 60_000  # a guard against a stuck page, not a measurement
 DOCS_IMG = Path(__file__).resolve().parents[1] / "docs" / "img"
 FLEXION = "posture-trunk-flexion_deg"
-
-
-@pytest.fixture(scope="module")
-def server_url() -> Iterator[str]:
-    from app.main import create_app
-    from app.settings import Settings
-
-    app = create_app(Settings.model_construct())
-    with serving(app) as port:
-        yield f"http://127.0.0.1:{port}"
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[object]:
-    if not CHROMIUM.exists():
-        pytest.skip(f"{CHROMIUM} is absent (apt-get install -y chromium)")
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS, headless=True)
-        try:
-            yield b
-        finally:
-            b.close()
 
 
 @pytest.fixture(scope="module")
