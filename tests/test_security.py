@@ -393,7 +393,8 @@ def test_an_internal_error_is_a_bare_500_problem(
 
 # --- Swagger's Authorize button, in a real browser ------------------------------------------------
 
-CHROMIUM = Path("/usr/bin/chromium")
+from tests.browser_support import CHROMIUM  # noqa: E402  (beside the browser test that uses it)
+
 UI_TIMEOUT_MS = 60_000  # a guard against a stuck page, not a measurement
 
 
@@ -411,7 +412,7 @@ def test_swagger_authorize_sends_the_key(keyed_server):
         pytest.skip(f"{CHROMIUM} is absent (apt-get install -y chromium)")
     from playwright.sync_api import sync_playwright
 
-    from tests.test_browser import ARGS
+    from tests.browser_support import ARGS
 
     def execute(page) -> str:
         op = page.locator("#operations-reference-get_populations")
