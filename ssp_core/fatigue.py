@@ -12,6 +12,8 @@ object.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Sequence
 from typing import Annotated, Any
@@ -21,7 +23,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_valida
 from pydantic_core import PydanticCustomError
 
 from .data import table
-from .results import Fatigue
+from .results import Fatigue, take
 from .strength import ENTRIES, Strength
 
 _DATA = table("fatigue")
@@ -160,10 +162,44 @@ def _options_arrays(options: Sequence[FatigueOptions | None]) -> np.ndarray:
 
 def assess(s: Strength, options: Sequence[FatigueOptions | None]) -> Fatigue:
     """docs/model.md §19 for n tasks from their strength (§15) and ``options.fatigue``
-    (one per task, None where absent)."""
+    (one per task, None where absent). Only the tasks that ask are computed: the others'
+    numbers are NaN (``exceeded`` and ``population`` False) and their verdict -1."""
     n = s.demand_nm.shape[0]
     if len(options) != n:
         raise ValueError(f"{n} tasks and {len(options)} fatigue options")
+    rows = [i for i, o in enumerate(options) if o is not None]
+    if len(rows) == n:
+        return _assess(s, options)
+    out = _absent(n, s.demand_nm.shape[1])
+    if not rows:
+        return out
+    part = _assess(take(s, np.array(rows)), [options[i] for i in rows])
+    for f in dataclasses.fields(out):
+        getattr(out, f.name)[rows] = getattr(part, f.name)
+    return out
+
+
+def _absent(n: int, entries: int) -> Fatigue:
+    """The fatigue of n tasks without options.fatigue."""
+    levels = len(LEVELS)
+    nan = functools.partial(np.full, fill_value=np.nan)
+    return Fatigue(
+        given=np.zeros(n, dtype=bool),
+        duty_cycle_percent=nan(n),
+        exertion_duration_s=nan(n),
+        population=np.zeros((n, entries), dtype=bool),
+        strength_nm=nan((n, entries, levels)),
+        percent_mvc=nan((n, entries, levels)),
+        max_duty_cycle_percent=nan((n, entries, levels)),
+        max_duration_s=nan((n, entries, levels)),
+        exceeded=np.zeros((n, entries, levels), dtype=bool),
+        limiting=np.full(n, -1, dtype=np.intp),
+        verdict=np.full(n, -1, dtype=np.int8),
+    )
+
+
+def _assess(s: Strength, options: Sequence[FatigueOptions]) -> Fatigue:
+    """§19 for tasks that all give options.fatigue."""
     opts = _options_arrays(options)
     given = ~np.isnan(opts[:, 0])
     dc, duration_s, workday_s = opts[:, 0], opts[:, 1], opts[:, 2]

@@ -148,6 +148,11 @@ def test_batch_mixes_tasks_with_and_without_the_option() -> None:
     single = ssp_core.encode.analysis(ssp_core.analyze(WE3))
     assert out[0]["fatigue"] == single["fatigue"] == out[2]["fatigue"]  # type: ignore[index]
     assert "fatigue" not in out[1]  # type: ignore[operator]
+    f = ssp_core.analyze_batch(tasks).fatigue
+    # only the tasks that ask are computed; the other's numbers are NaN and its verdict -1
+    assert f.given.tolist() == [True, False, True] and f.verdict[1] == -1
+    assert np.isnan(f.percent_mvc[1]).all() and not f.exceeded[1].any()
+    assert not np.isnan(f.percent_mvc[0][f.population[0]]).any()
 
 
 def test_csv_columns() -> None:
