@@ -33,11 +33,11 @@ from .analysis import (
     frame_inputs,
     l4l5_distribution,
     max_load,
-    reference_tables,
     stack,
     warm_up,
 )
 from .batch import ItemResults, analyze_items
+from .encode import reference_tables
 from .errors import FieldError, InvalidInput, SspError
 from .motion import Motion, MotionAnalysis, analyze_motion
 from .parallel import ParallelAnalyzer

@@ -24,7 +24,7 @@ from . import gcpause, linkage, maxload, results, statics
 from . import landmarks as landmarks_mod
 from . import strength as strength_mod
 from . import summary as summary_mod
-from .anthropometry import Bodies, from_percentile, population_table
+from .anthropometry import Bodies, from_percentile
 from .balance import STATUSES as BALANCE_STATUSES
 from .data import constants as K
 from .errors import InvalidInput
@@ -623,13 +623,6 @@ def l4l5_distribution(
         one * K.STANDALONE_BODY_WEIGHT_N,
         np.zeros(1, dtype=bool),
     )
-
-
-def reference_tables() -> dict[str, Any]:
-    """The population, segment, muscle and strength tables in use, with their sources."""
-    from .data import table
-
-    return {**population_table(), "muscles": table("muscles"), "strength": table("strength")}
 
 
 WARM_UP_TASK: dict[str, Any] = {

@@ -74,8 +74,3 @@ class Bodies(NamedTuple):
     def dimension_m(self, name: str) -> np.ndarray:
         """Another body dimension of §2 (trunk_axis, shoulder_width, ...)."""
         return DIMS[name] * self.stature_m
-
-
-def population_table() -> dict[str, object]:
-    """The population table and the segment table in use, JSON-ready, with sources."""
-    return {"population": _POP, "segments": _SEG}

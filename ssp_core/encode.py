@@ -26,6 +26,7 @@ from . import strength as strength_mod
 from . import summary as summary_mod
 from .balance import STATUSES as BALANCE_STATUSES
 from .data import constants as K
+from .data import table
 from .errors import InvalidInput
 from .limits import VERDICTS
 from .linkage import JOINTS, SIDES
@@ -770,3 +771,9 @@ def motion(m: motion_mod.MotionAnalysis, include_frames: bool = False) -> dict[s
             {"static": a, "dynamic": b} for a, b in zip(static_items, dynamic_items, strict=True)
         ]
     return out
+
+
+def reference_tables() -> dict[str, Any]:
+    """The population, segment, muscle and strength tables in use, with their sources
+    (``GET /v1/reference``): the data files as they are read."""
+    return {name: table(name) for name in ("population", "segments", "muscles", "strength")}
