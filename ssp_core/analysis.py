@@ -250,34 +250,6 @@ def _l4l5_local_load(link: linkage.Linkage, st: statics.Statics) -> tuple[np.nda
     return load[:, :, 0], load[:, :, 1]
 
 
-def _solutions(ds: Sequence[schultz.Distribution]) -> L4L5Solutions:
-    n = len(ds)
-    nums = np.array(
-        [
-            (
-                d.compression_n,
-                d.shear_anterior_n,
-                d.shear_lateral_n,
-                d.intensity_n_per_cm2,
-                d.max_moment_residual_nm,
-            )
-            for d in ds
-        ],
-        dtype=float,
-    ).reshape(n, 5)
-    return L4L5Solutions(
-        compression_n=nums[:, 0],
-        shear_anterior_n=nums[:, 1],
-        shear_lateral_n=nums[:, 2],
-        intensity_n_per_cm2=nums[:, 3],
-        exceeds_capacity=np.array([d.exceeds_capacity for d in ds], dtype=bool),
-        solved=np.array([d.status in schultz.SOLVED for d in ds], dtype=bool),
-        solver_status=tuple(d.status for d in ds),
-        muscles_n=np.array([d.muscles_n for d in ds], dtype=float).reshape(n, schultz.N_MUSCLES),
-        max_moment_residual_nm=nums[:, 4],
-    )
-
-
 def schultz_stage(
     force_local_n: np.ndarray,
     moment_local_nm: np.ndarray,
@@ -294,45 +266,13 @@ def schultz_stage(
     solves instead of five; the muscles and the other solution are NaN), for searches.
     """
     if compression_only:
-        return _compressions_only(force_local_n, moment_local_nm, depth_m, width_m, cap, skip)
-    mi: list[schultz.Distribution] = []
-    mc: list[schultz.Distribution] = []
-    F, M = force_local_n.tolist(), moment_local_nm.tolist()
-    d, w, c, bw = depth_m.tolist(), width_m.tolist(), cap.tolist(), body_weight_n.tolist()
-    for i, skipped in enumerate(skip.tolist()):
-        if skipped:
-            a = b = schultz.NOT_SOLVED
-        else:
-            a, b = schultz.distribute(np.array(F[i]), np.array(M[i]), d[i], w[i], c[i], bw[i])
-        mi.append(a)
-        mc.append(b)
-    return _solutions(mi), _solutions(mc)
-
-
-def _compressions_only(
-    F: np.ndarray, M: np.ndarray, d: np.ndarray, w: np.ndarray, cap: np.ndarray, skip: np.ndarray
-) -> tuple[L4L5Solutions, L4L5Solutions]:
-    n = len(skip)
-    c, exceeds, status = np.full(n, np.nan), np.zeros(n, dtype=bool), ["NotSolved"] * n
-    Fl, Ml, dl, wl, capl = F.tolist(), M.tolist(), d.tolist(), w.tolist(), cap.tolist()
-    for i, skipped in enumerate(skip.tolist()):
-        if not skipped:
-            c[i], exceeds[i], status[i] = schultz.min_intensity_compression(
-                np.array(Fl[i]), np.array(Ml[i]), dl[i], wl[i], capl[i]
-            )
-    nan = np.full(n, np.nan)
-    only = L4L5Solutions(
-        compression_n=c,
-        shear_anterior_n=nan,
-        shear_lateral_n=nan,
-        intensity_n_per_cm2=nan,
-        exceeds_capacity=exceeds,
-        solved=np.array([s in schultz.SOLVED for s in status], dtype=bool),
-        solver_status=tuple(status),
-        muscles_n=np.full((n, schultz.N_MUSCLES), np.nan),
-        max_moment_residual_nm=np.zeros(n),
+        only = schultz.min_intensity_compressions(
+            force_local_n, moment_local_nm, depth_m, width_m, cap, skip
+        )
+        return only, only
+    return schultz.solve_batch(
+        force_local_n, moment_local_nm, depth_m, width_m, cap, body_weight_n, skip
     )
-    return only, only
 
 
 def balance_stage(

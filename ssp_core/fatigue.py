@@ -167,13 +167,14 @@ def assess(s: Strength, options: Sequence[FatigueOptions | None]) -> Fatigue:
     n = s.demand_nm.shape[0]
     if len(options) != n:
         raise ValueError(f"{n} tasks and {len(options)} fatigue options")
-    rows = [i for i, o in enumerate(options) if o is not None]
-    if len(rows) == n:
-        return _assess(s, options)
+    given = [(i, o) for i, o in enumerate(options) if o is not None]
+    if len(given) == n:
+        return _assess(s, [o for _, o in given])
     out = _absent(n, s.demand_nm.shape[1])
-    if not rows:
+    if not given:
         return out
-    part = _assess(take(s, np.array(rows)), [options[i] for i in rows])
+    rows = [i for i, _ in given]
+    part = _assess(take(s, np.array(rows)), [o for _, o in given])
     for f in dataclasses.fields(out):
         getattr(out, f.name)[rows] = getattr(part, f.name)
     return out

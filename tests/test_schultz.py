@@ -49,17 +49,47 @@ def test_forces_balance_the_moment_exactly() -> None:
     force = np.array([20.0, -35.0, -600.0])
     moment = np.array([-80.0, 25.0, 30.0])
     depth, width = 0.24, 0.33
-    mi, mc = schultz.distribute(force, moment, depth, width, 100.0, 800.0)
+    one = np.ones(1)
+    mi, mc = schultz.solve_batch(
+        force[None], moment[None], depth * one, width * one, 100.0 * one, 800.0 * one,
+        np.zeros(1, dtype=bool),
+    )  # fmt: skip
     for d in (mi, mc):
-        assert d.status == "Solved"
-        assert d.max_moment_residual_nm < 1e-9 * 800
+        assert d.solver_status == ("Solved",)
+        assert d.max_moment_residual_nm[0] < 1e-9 * 800
         # the disc closes the force balance: muscles + disc = minus the load
-        pull = schultz.DIRECTION.T @ d.muscles_n
-        disc = np.array([-d.shear_lateral_n, -d.shear_anterior_n, d.compression_n])
+        pull = schultz.DIRECTION.T @ d.muscles_n[0]
+        disc = np.array([-d.shear_lateral_n[0], -d.shear_anterior_n[0], d.compression_n[0]])
         np.testing.assert_allclose(pull + disc, -force, atol=1e-9)
-    assert mi.compression_n >= mc.compression_n - 1e-6 * 800
+    assert mi.compression_n[0] >= mc.compression_n[0] - 1e-6 * 800
     area = schultz.AREA_FRACTION * depth * width * 1e4
-    assert (mc.muscles_n / area).max() <= 100.0 * (1 + 1e-9)
+    assert (mc.muscles_n[0] / area).max() <= 100.0 * (1 + 1e-9)
+
+
+def test_a_batch_answers_each_load_as_alone() -> None:
+    """Loads solved together (one skipped, one past capacity) answer as each alone."""
+    rng = np.random.default_rng(7)
+    n = 6
+    force = np.column_stack([rng.uniform(-50, 50, (n, 2)), rng.uniform(-900, -300, n)])
+    moment = rng.uniform(-120, 120, (n, 3))
+    depth, width = rng.uniform(0.18, 0.26, n), rng.uniform(0.28, 0.36, n)
+    cap = np.full(n, 100.0)
+    cap[2] = 5.0  # past the muscles' capacity
+    bw = rng.uniform(500, 1000, n)
+    skip = np.zeros(n, dtype=bool)
+    skip[4] = True
+    together = schultz.solve_batch(force, moment, depth, width, cap, bw, skip)
+    for i in range(n):
+        s = slice(i, i + 1)
+        alone = schultz.solve_batch(force[s], moment[s], depth[s], width[s], cap[s], bw[s], skip[s])
+        for both, one in zip(together, alone, strict=True):
+            assert both.solver_status[i] == one.solver_status[0]
+            np.testing.assert_allclose(both.muscles_n[i], one.muscles_n[0], rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(both.compression_n[i], one.compression_n[0], rtol=1e-12)
+    mi, mc = together
+    assert mi.solver_status[4] == "NotSolved" and np.isnan(mi.compression_n[4])
+    assert mi.exceeds_capacity[2] and mc.compression_n[2] == mi.compression_n[2]
+    assert mi.solved.sum() == n - 1
 
 
 def test_exceeding_capacity_is_a_result_not_an_error() -> None:
@@ -107,3 +137,47 @@ def test_time_limit_is_set() -> None:
     s = programs._settings()
     assert math.isfinite(s.time_limit) and s.time_limit <= 5
     assert s.max_iter <= 200
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    free_count=st.lists(st.integers(0, 10), min_size=5, max_size=8),
+    repeated=st.booleans(),
+)
+def test_the_least_norm_steps_one_by_one_and_batched_agree(
+    seed: int, free_count: list[int], repeated: bool
+) -> None:
+    """Both ways of the finish step give the least-norm solution of a consistent system
+    on the free intensities (numpy's least squares), with any number free; a repeated
+    free column (an exactly singular narrow system) is settled by the batch's SVD."""
+    rng = np.random.default_rng(seed)
+    k = len(free_count)
+    G = rng.normal(size=(k, 3, schultz.N_MUSCLES))
+    free = np.zeros((k, schultz.N_MUSCLES), dtype=bool)
+    for i, c in enumerate(free_count):
+        free[i, rng.permutation(schultz.N_MUSCLES)[:c]] = True
+        cols = np.flatnonzero(free[i])
+        if repeated and len(cols) == 2:
+            G[i, :, cols[1]] = G[i, :, cols[0]]
+    E = G * free[:, None, :]
+    r = (E @ rng.normal(size=(k, schultz.N_MUSCLES, 1)))[:, :, 0]  # consistent
+    batched = schultz._least_norm_batched(E, r, free)
+    for i in range(k):
+        cols = np.flatnonzero(free[i])
+        want = np.zeros(schultz.N_MUSCLES)
+        if len(cols):
+            want[cols] = np.linalg.lstsq(E[i][:, cols], r[i], rcond=None)[0]
+        np.testing.assert_allclose(batched[i], want, atol=1e-9 * (1 + np.abs(want).max()))
+        assert (batched[i][~free[i]] == 0).all()
+        if len(cols):
+            one = schultz._least_norm_one(E[i][:, cols], r[i])
+            if one is None:  # inconsistent to 1e-12: only an ill-conditioned draw
+                assert np.linalg.cond(E[i][:, cols]) > 1e6
+            elif repeated and len(cols) == 2:
+                # the normal equations of two equal columns solve it, but not always with
+                # the least norm (their rounding may hide the singularity from dgesv): a
+                # degenerate case the muscles' distinct moment arms never make
+                np.testing.assert_allclose(E[i][:, cols] @ one, r[i], atol=1e-9)
+            else:
+                np.testing.assert_allclose(one, want[cols], atol=1e-9 * (1 + np.abs(want).max()))

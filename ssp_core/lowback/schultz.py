@@ -21,6 +21,7 @@ ratio D/W and the programs can be compiled once.
 
 from __future__ import annotations
 
+import math
 import threading
 from typing import NamedTuple
 
@@ -31,6 +32,7 @@ from scipy.linalg.lapack import dgesv
 from ..data import constants as K
 from ..data import table
 from ..posture import SIDES
+from ..results import L4L5Solutions
 from .programs import ACCEPTED, CompiledProgram, Solution, tight_settings, unscaled_settings
 
 _M = table("muscles")
@@ -161,21 +163,50 @@ def reset_programs() -> None:
         _shared = None
 
 
-def _balance_rows(rho: float) -> np.ndarray:
-    """The moment balance G(rho) u = m, per (D W² 10⁴) (3 x 10)."""
-    return _G0 + rho * _G1
+def _balance_rows(rho: np.ndarray) -> np.ndarray:
+    """The moment balance G(rho) u = m, per (D W² 10⁴), of each task: (n, 3, 10)."""
+    out: np.ndarray = _G0 + rho[:, None, None] * _G1
+    return out
 
 
-def _finish(u: list[float], G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray | None:
-    """The interior-point answer ``u`` made clean: bounds met exactly, balance to rounding.
+# Up to this many runs, each answer is cleaned on its own, over Python floats and LAPACK's
+# dgesv (a few numpy calls per run); above it, over the batch (numpy's stacked linear
+# algebra costs ~15 µs a call whatever the batch, which pays from a few runs on). The
+# answers are the same to rounding (tests/test_schultz.py compares them).
+_ROWS_ONE_BY_ONE = 4
+
+
+def _finish(
+    u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The interior-point answers ``u`` (k, 10) made clean: bounds met exactly, balance
+    to rounding; and (k,) whether each could be. ``G`` (k, 3, 10) and ``m`` (k, 3) are
+    each run's moment balance, ``sigma`` (k,) its intensity bound.
 
     An interior-point method stops near, not at, the bounds it meets, and meets G u = m
     to its tolerance (1e-8 relative), which heavy loads on a light subject turn into a
     moment residual the equilibrium audit (1e-9 BW H) can see. So intensities within
-    1e-6 max(sigma, 1) of a bound are set on it, and the others take the least change
-    that restores the balance; both changes are far inside the programs' own slack
-    (1e-6 relative). None if the change would leave the bounds.
+    1e-6 max(sigma, 1) of a bound are set on it, and the others (the free ones) take the
+    least-norm change that restores the balance: by the normal equations on the smaller
+    side of the free intensities' balance rows, least squares (SVD) where they fail (a
+    degenerate vertex may still be consistent). Both changes are far inside the
+    programs' own slack (1e-6 relative). An answer is not clean when the system is
+    inconsistent (to rounding: a looser test would accept a moment imbalance the audit
+    can see for light subjects under heavy loads) or the change leaves the bounds.
     """
+    if len(u) > _ROWS_ONE_BY_ONE:
+        return _finish_batched(u, G, m, sigma)
+    x = np.empty_like(u)
+    ok = np.zeros(len(u), dtype=bool)
+    for k in range(len(u)):
+        one = _finish_one(u[k].tolist(), G[k], m[k], float(sigma[k]))
+        ok[k] = one is not None
+        x[k] = u[k] if one is None else one
+    return x, ok
+
+
+def _finish_one(u: list[float], G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray | None:
+    """:func:`_finish` of one run, None if its answer cannot be cleaned."""
     band = 1e-6 * max(sigma, 1.0)
     top = sigma - band
     # (ten values: a loop over Python floats costs less than the array operations)
@@ -193,7 +224,7 @@ def _finish(u: list[float], G: np.ndarray, m: np.ndarray, sigma: float) -> np.nd
     if not free:
         scale = max(*map(abs, m.tolist()), 1e-3)
         return x if max(map(abs, residual.tolist())) <= 1e-12 * scale else None
-    step = _least_norm(G[:, free], residual)
+    step = _least_norm_one(G[:, free], residual)
     if step is None:
         return None
     x[free] += step
@@ -201,22 +232,16 @@ def _finish(u: list[float], G: np.ndarray, m: np.ndarray, sigma: float) -> np.nd
     return x if min(done) >= 0.0 and max(done) <= sigma else None
 
 
-def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
-    """The least-norm solution of E x = r if the system is consistent, else None.
-
-    E is at most 4 x 10. LAPACK is called directly: numpy's wrappers cost more than these
-    solves. With more rows than columns (a degenerate vertex) the system may still be
-    consistent, so the normal equations are taken on the smaller side; least squares by
-    SVD settles what they cannot.
-    """
+def _least_norm_one(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
+    """The least-norm solution of E x = r (E at most 3 x 10) if the system is consistent
+    to rounding, else None. LAPACK is called directly: numpy's wrappers cost more than
+    these solves."""
     rows, cols = E.shape
     if rows <= cols:
         _, _, y, info = dgesv(E @ E.T, r)
         x = E.T @ y
     else:
         _, _, x, info = dgesv(E.T @ E, E.T @ r)
-    # consistent means to rounding: a looser test would accept a moment imbalance that
-    # the equilibrium audit (1e-9 BW H) can see for light subjects under heavy loads
     tol = 1e-12 * max(*map(abs, r.tolist()), 1e-3)  # (Python floats: r has 3 entries)
     if info != 0 or max(map(abs, (E @ x - r).tolist())) > tol:
         x = np.linalg.lstsq(E, r, rcond=None)[0]
@@ -225,150 +250,274 @@ def _least_norm(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
     return x
 
 
-class Distribution(NamedTuple):
-    """One L4/L5 solution: muscle forces (N, order of MUSCLE_NAMES), disc loads (N)."""
+def _finish_batched(
+    u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_finish` over the batch."""
+    band = 1e-6 * np.maximum(sigma, 1.0)[:, None]
+    top = sigma[:, None] - band
+    low, high = u <= band, u >= top
+    free = ~(low | high)
+    clean = np.where(low, 0.0, np.where(high, sigma[:, None], u))
+    residual = m - (G @ clean[:, :, None])[:, :, 0]
+    E = G * free[:, None, :]  # the balance rows of the free intensities
+    # to rounding of the residual, or of the load where no intensity is free
+    scale = np.where(free.any(axis=1), np.abs(residual).max(axis=1), np.abs(m).max(axis=1))
+    tol = 1e-12 * np.maximum(scale, 1e-3)
+    step = _least_norm_batched(E, residual, free)
+    x = clean + step
+    gap = np.abs((E @ step[:, :, None])[:, :, 0] - residual).max(axis=1)
+    ok = (gap <= tol) & (x.min(axis=1) >= 0.0) & (x.max(axis=1) <= sigma)
+    return x, ok
 
-    status: str
+
+def _least_norm_batched(E: np.ndarray, r: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """The least-norm solutions x (k, 10) of E x = r over the batch, E (k, 3, 10) zero in
+    its fixed columns (``free`` False): by the SVD's pseudo-inverse, one call for all
+    (the normal equations of a degenerate vertex may be singular, or near it, where the
+    SVD is not). x is 0 on the fixed columns (the SVD leaves rounding, ~1e-25, there)."""
+    out: np.ndarray = (np.linalg.pinv(E) @ r[:, :, None])[:, :, 0] * free
+    return out
+
+
+class _Runs:
+    """The runs of the min-compression LP and its uniqueness QP being solved (filled in
+    by :func:`solve_batch`), and one more that stays unsolved: the tasks without a run
+    read it."""
+
+    def __init__(self, k: int) -> None:
+        self.x: list[list[float] | None] = [None] * (k + 1)  # the QP's answer
+        self.p = np.empty((k + 1, 6))  # each run's parameter vector, for a tight re-solve
+        self.status = ["NotSolved"] * (k + 1)
+
+
+def solve_batch(
+    load_force_n: np.ndarray,
+    load_moment_nm: np.ndarray,
+    depth_m: np.ndarray,
+    width_m: np.ndarray,
+    intensity_cap_n_per_cm2: np.ndarray,
+    body_weight_n: np.ndarray,
+    skip: np.ndarray,
+) -> tuple[L4L5Solutions, L4L5Solutions]:
+    """(minimum intensity, minimum compression) for n L4/L5 loads, each (n,) or (n, 3).
+
+    ``load_force_n`` and ``load_moment_nm`` are the L4/L5 joint loads (§1 convention) in
+    the local frame (lateral, anterior, axial). ``body_weight_n`` scales the uniqueness
+    tolerance (C <= C* + 1e-6 max(|C*|, BW)). A task in ``skip`` is not solved (NaN,
+    status NotSolved). The programs run one task at a time (one Clarabel solve each);
+    everything around them runs over the batch.
+    """
+    n = len(skip)
+    R = -np.asarray(load_force_n, dtype=float)  # the support the lower body must give
+    M = -np.asarray(load_moment_nm, dtype=float)
+    cap = np.asarray(intensity_cap_n_per_cm2, dtype=float)
+    scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
+    # the parameter vectors (rho, m, sigma, kappa); each program reads its first part
+    P = np.empty((n, 6))
+    P[:, 0] = depth_m / width_m
+    P[:, 1:4] = M / (scale_c * width_m)[:, None]
+    todo = [i for i, skipped in enumerate(np.asarray(skip).tolist()) if not skipped]
+    bw, R_n, sc = body_weight_n.tolist(), R[:, 2].tolist(), scale_c.tolist()
+    # the solvers keep state between update() and solve(): one batch at a time
+    with _lock:
+        progs = _programs()
+        sigma_star, first_status = _least_intensities(progs, P, todo)
+        # (per task, over Python floats: there is one solve per task anyway)
+        exceeds = [s > c for s, c in zip(sigma_star, cap.tolist(), strict=True)]  # NaN: False
+        solved_first = [i for i in todo if first_status[i] in ACCEPTED]
+        again = [i for i in solved_first if not exceeds[i]]
+        tasks = solved_first + again  # the runs: every min-intensity, then min-compression
+        sigma_mi = [sigma_star[i] + K.DOUBLE_LP_SLACK * max(sigma_star[i], 1.0) for i in tasks]
+        # Past the muscles' capacity the minimum-compression program uses sigma* too: it
+        # is the same program, so its answer is the same and it is not run again.
+        sigmas = [*sigma_mi[: len(solved_first)], *(float(cap[i]) for i in again)]
+        runs = _Runs(len(tasks))
+        for r, (i, sigma) in enumerate(zip(tasks, sigmas, strict=True)):
+            p = runs.p[r]
+            p[:5] = P[i, :5]
+            p[4] = sigma
+            lp = _solve(progs.min_c, p[:5])
+            if not lp.ok:
+                runs.status[r] = lp.status
+                continue
+            cu = sum([c * v for c, v in zip(_C_LIST, lp.x, strict=True)])
+            c_star = R_n[i] + sc[i] * cu
+            p[5] = cu + K.UNIQUENESS_SLACK * max(abs(c_star), bw[i]) / sc[i]
+            qp = _solve(progs.unique, p)
+            runs.status[r] = qp.status
+            if qp.ok:
+                runs.x[r] = qp.x
+        u = _clean(progs, runs, P[:, :4], tasks, sigmas)
+    index = np.array([*tasks, 0], dtype=np.intp)  # the unsolved last run: any task's row
+    solved = np.array([x is not None for x in runs.x], dtype=bool)
+    out = _report(u, R[index], M[index], depth_m[index], width_m[index], solved)
+    # each task's run of each solution; past capacity both solutions are the first run
+    k, none = len(solved_first), len(tasks)
+    mi_run = np.full(n, none, dtype=np.intp)
+    mi_run[solved_first] = np.arange(k)
+    mc_run = mi_run.copy()
+    mc_run[again] = np.arange(k, none)
+    # a task without a run has its first program's status (NotSolved where skipped)
+    flags = np.array(exceeds, dtype=bool).reshape(n)
+    return _gather(out, mi_run, runs.status, first_status, flags), _gather(
+        out, mc_run, runs.status, first_status, flags
+    )
+
+
+def _least_intensities(
+    progs: _Programs, P: np.ndarray, todo: list[int]
+) -> tuple[list[float], list[str]]:
+    """sigma* (NaN where not solved) and the first program's status of each task."""
+    n = len(P)
+    sigma_star = [math.nan] * n
+    status = ["NotSolved"] * n
+    for i in todo:
+        first = _solve(progs.min_sigma, P[i, :4])
+        status[i] = first.status
+        if first.ok:
+            sigma_star[i] = max(float(first.x[N_MUSCLES]), 0.0)
+    return sigma_star, status
+
+
+def _clean(
+    progs: _Programs, runs: _Runs, P: np.ndarray, tasks: list[int], sigmas: list[float]
+) -> np.ndarray:
+    """Every solved run's intensities made clean (:func:`_finish`), (k + 1, 10) with NaN
+    rows for the others; a run whose answer cannot be (rare) is solved again tightly,
+    else clipped to the bounds. ``P`` (n, 4) holds each task's (rho, m)."""
+    u = np.full((len(runs.x), N_MUSCLES), np.nan)
+    solved = [r for r, x in enumerate(runs.x) if x is not None]
+    if not solved:
+        return u
+    at = [tasks[r] for r in solved]
+    G, m = _balance_rows(P[at, 0]), P[at, 1:4]
+    sigma = np.array([sigmas[r] for r in solved])
+    u[solved], clean = _finish(np.array([runs.x[r] for r in solved]), G, m, sigma)
+    for j in np.flatnonzero(~clean).tolist():
+        r = solved[j]
+        qp = progs.unique.solve_with(runs.p[r], tight_settings())
+        runs.status[r] = qp.status
+        if not qp.ok:
+            runs.x[r] = None
+            u[r] = np.nan
+            continue
+        x = np.array([qp.x])
+        u_r, again = _finish(x, G[j : j + 1], m[j : j + 1], sigma[j : j + 1])
+        u[r] = u_r[0] if again[0] else np.clip(x[0], 0.0, sigma[j])
+    return u
+
+
+class _Reported(NamedTuple):
+    """The reported numbers of each run (rows as the runs)."""
+
     muscles_n: np.ndarray
-    compression_n: float
-    shear_anterior_n: float
-    shear_lateral_n: float
-    intensity_n_per_cm2: float
-    exceeds_capacity: bool
-    max_force_residual_n: float
-    max_moment_residual_nm: float
-
-
-def _failed(status: str, exceeds: bool) -> Distribution:
-    nan = float("nan")
-    return Distribution(status, np.full(N_MUSCLES, nan), nan, nan, nan, nan, exceeds, 0.0, 0.0)
-
-
-SOLVED = ACCEPTED  # Clarabel's statuses of a solution we report (else: solver_failed)
-# the stand-in for a task that is not solved at all (it was rejected before §7)
-NOT_SOLVED = _failed("NotSolved", False)
+    compression_n: np.ndarray
+    shear_anterior_n: np.ndarray
+    shear_lateral_n: np.ndarray
+    intensity_n_per_cm2: np.ndarray
+    max_moment_residual_nm: np.ndarray
 
 
 def _report(
     u: np.ndarray,
     R: np.ndarray,
     M: np.ndarray,
-    depth_m: float,
-    width_m: float,
-    exceeds: bool,
-    status: str,
-) -> Distribution:
-    F = (AREA_FRACTION * (depth_m * width_m * K.CM2_PER_M2)) * u
+    depth_m: np.ndarray,
+    width_m: np.ndarray,
+    solved: np.ndarray,
+) -> _Reported:
+    F = (AREA_FRACTION * (depth_m * width_m * K.CM2_PER_M2)[:, None]) * u
     F[np.abs(F) < K.ZERO_FORCE_N] = 0.0
-    sums = _REPORT @ F
+    sums = F @ _REPORT.T  # (k, 9)
     # Disc forces on the upper body: S_l l + S_a a + C n = R - (muscles' resultant).
-    S_l, S_a, C = (R - sums[:3]).tolist()
-    moment = width_m * sums[3:6] + depth_m * sums[6:]
-    return Distribution(
-        status=status,
+    disc = R - sums[:, :3]
+    moment = width_m[:, None] * sums[:, 3:6] + depth_m[:, None] * sums[:, 6:]
+    residual = np.abs(moment - M).max(axis=1)
+    return _Reported(
         muscles_n=F,
-        compression_n=C,
-        shear_anterior_n=-S_a,
-        shear_lateral_n=-S_l,
-        intensity_n_per_cm2=float(u.max()),
-        exceeds_capacity=exceeds,
-        max_force_residual_n=0.0,  # the disc forces are defined by the force balance
-        max_moment_residual_nm=float(np.abs(moment - M).max()),
+        compression_n=disc[:, 2],
+        shear_anterior_n=-disc[:, 1],
+        shear_lateral_n=-disc[:, 0],
+        intensity_n_per_cm2=u.max(axis=1),
+        max_moment_residual_nm=np.where(solved, residual, 0.0),
     )
 
 
-def distribute(
+def _gather(
+    out: _Reported,
+    run: np.ndarray,
+    run_status: list[str],
+    first_status: list[str],
+    exceeds: np.ndarray,
+) -> L4L5Solutions:
+    """One solution over the n tasks: task i's numbers are those of run ``run[i]`` (the
+    unsolved last run where it has none: NaN, and its first program's status)."""
+    last = len(run_status) - 1
+    status = tuple(
+        first if r == last else run_status[r]
+        for r, first in zip(run.tolist(), first_status, strict=True)
+    )
+    return L4L5Solutions(
+        compression_n=out.compression_n[run],
+        shear_anterior_n=out.shear_anterior_n[run],
+        shear_lateral_n=out.shear_lateral_n[run],
+        intensity_n_per_cm2=out.intensity_n_per_cm2[run],
+        exceeds_capacity=exceeds,
+        solved=np.array([x in ACCEPTED for x in status], dtype=bool).reshape(len(run)),
+        solver_status=status,
+        muscles_n=out.muscles_n[run],
+        max_moment_residual_nm=out.max_moment_residual_nm[run],
+    )
+
+
+SOLVED = ACCEPTED  # Clarabel's statuses of a solution we report (else: solver_failed)
+
+
+def min_intensity_compressions(
     load_force_n: np.ndarray,
     load_moment_nm: np.ndarray,
-    depth_m: float,
-    width_m: float,
-    intensity_cap_n_per_cm2: float,
-    body_weight_n: float,
-) -> tuple[Distribution, Distribution]:
-    """(minimum intensity, minimum compression) for one L4/L5 load.
-
-    ``load_force_n`` and ``load_moment_nm`` are the L4/L5 joint load (§1 convention) in
-    the local frame (lateral, anterior, axial). ``body_weight_n`` scales the uniqueness
-    tolerance (C <= C* + 1e-6 max(|C*|, BW)).
-    """
-    # the solvers keep state between update() and solve(): one distribution at a time
-    with _lock:
-        progs = _programs()
-        R = -np.asarray(load_force_n, dtype=float)  # the support the lower body must give
-        M = -np.asarray(load_moment_nm, dtype=float)
-        rho = depth_m / width_m
-        scale_c = depth_m * width_m * K.CM2_PER_M2  # C = R_n + scale_c * (c @ u)
-        G = _balance_rows(rho)
-        cap = intensity_cap_n_per_cm2
-        # the parameter vector (rho, m, sigma, kappa); each program reads its first part
-        p = np.empty(6)
-        p[0] = rho
-        m = p[1:4]
-        np.divide(M, scale_c * width_m, out=m)
-
-        first = _solve(progs.min_sigma, p[:4])
-        if not first.ok:
-            return _failed(first.status, False), _failed(first.status, False)
-        sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
-        exceeds = sigma_star > cap
-        sigma_mi = sigma_star + K.DOUBLE_LP_SLACK * max(sigma_star, 1.0)
-        sigma_mc = sigma_mi if exceeds else cap
-        R_n = float(R[2])
-
-        def solve_at(sigma: float) -> Distribution:
-            p[4] = sigma
-            lp = _solve(progs.min_c, p[:5])
-            if not lp.ok:
-                return _failed(lp.status, exceeds)
-            cu = sum([c * v for c, v in zip(_C_LIST, lp.x, strict=True)])
-            c_star = R_n + scale_c * cu
-            p[5] = cu + K.UNIQUENESS_SLACK * max(abs(c_star), body_weight_n) / scale_c
-            qp = _solve(progs.unique, p)
-            if not qp.ok:
-                return _failed(qp.status, exceeds)
-            u = _finish(qp.x, G, m, sigma)
-            if u is None:
-                # the balance step would cross a bound (rare): solve again, tightly
-                qp = progs.unique.solve_with(p, tight_settings())
-                if not qp.ok:
-                    return _failed(qp.status, exceeds)
-                u = _finish(qp.x, G, m, sigma)
-                if u is None:
-                    u = np.clip(np.array(qp.x), 0.0, sigma)
-            return _report(u, R, M, depth_m, width_m, exceeds, qp.status)
-
-        min_intensity = solve_at(sigma_mi)
-        # Past the muscles' capacity the minimum-compression program uses sigma* too: it is
-        # the same program, so its answer is the same.
-        return min_intensity, (min_intensity if exceeds else solve_at(sigma_mc))
-
-
-def min_intensity_compression(
-    load_force_n: np.ndarray,
-    load_moment_nm: np.ndarray,
-    depth_m: float,
-    width_m: float,
-    intensity_cap_n_per_cm2: float,
-) -> tuple[float, bool, str]:
-    """(compression C*, exceeds capacity, solver status) of the minimum-intensity solution
-    alone: the double LP without the uniqueness QP, which moves C by at most its slack
+    depth_m: np.ndarray,
+    width_m: np.ndarray,
+    intensity_cap_n_per_cm2: np.ndarray,
+    skip: np.ndarray,
+) -> L4L5Solutions:
+    """The minimum-intensity solution's compression C* and capacity flag alone, for n
+    loads: the double LP without the uniqueness QP, which moves C by at most its slack
     (1e-6 of max(|C*|, BW)) and fixes only which muscles share it. For searches that need
-    only the compression (the maximum load of docs/model.md §17): two solves, not five."""
+    only the compression (the maximum load of docs/model.md §17): two solves, not five;
+    the muscles, shears and intensity are NaN."""
+    n = len(skip)
+    R_n = (-np.asarray(load_force_n, dtype=float)[:, 2]).tolist()
+    scale_c = depth_m * width_m * K.CM2_PER_M2
+    P = np.empty((n, 5))
+    P[:, 0] = depth_m / width_m
+    P[:, 1:4] = -np.asarray(load_moment_nm, dtype=float) / (scale_c * width_m)[:, None]
+    todo = np.flatnonzero(~np.asarray(skip, dtype=bool)).tolist()
+    compression = np.full(n, np.nan)
     with _lock:
         progs = _programs()
-        R = -np.asarray(load_force_n, dtype=float)
-        M = -np.asarray(load_moment_nm, dtype=float)
-        scale_c = depth_m * width_m * K.CM2_PER_M2
-        p = np.empty(5)
-        p[0] = depth_m / width_m
-        np.divide(M, scale_c * width_m, out=p[1:4])
-        first = _solve(progs.min_sigma, p[:4])
-        if not first.ok:
-            return float("nan"), False, first.status
-        sigma_star = max(float(first.x[N_MUSCLES]), 0.0)
-        p[4] = sigma_star + K.DOUBLE_LP_SLACK * max(sigma_star, 1.0)
-        lp = _solve(progs.min_c, p)
-        if not lp.ok:
-            return float("nan"), sigma_star > intensity_cap_n_per_cm2, lp.status
-        cu = sum([c * v for c, v in zip(_C_LIST, lp.x, strict=True)])
-        return float(R[2]) + scale_c * cu, sigma_star > intensity_cap_n_per_cm2, lp.status
+        sigma_list, status = _least_intensities(progs, P, todo)
+        sigma_star = np.array(sigma_list).reshape(n)
+        P[:, 4] = sigma_star + K.DOUBLE_LP_SLACK * np.maximum(sigma_star, 1.0)
+        sc = scale_c.tolist()
+        for i in todo:
+            if status[i] not in ACCEPTED:
+                continue
+            lp = _solve(progs.min_c, P[i])
+            status[i] = lp.status
+            if lp.ok:
+                cu = sum([c * v for c, v in zip(_C_LIST, lp.x, strict=True)])
+                compression[i] = R_n[i] + sc[i] * cu
+    nan = np.full(n, np.nan)
+    return L4L5Solutions(
+        compression_n=compression,
+        shear_anterior_n=nan,
+        shear_lateral_n=nan,
+        intensity_n_per_cm2=nan,
+        exceeds_capacity=sigma_star > np.asarray(intensity_cap_n_per_cm2, dtype=float),
+        solved=np.array([s in ACCEPTED for s in status], dtype=bool).reshape(n),
+        solver_status=tuple(status),
+        muscles_n=np.full((n, N_MUSCLES), np.nan),
+        max_moment_residual_nm=np.zeros(n),
+    )
