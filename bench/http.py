@@ -617,7 +617,8 @@ def main(argv: list[str] | None = None) -> int:
     errors = sum(f["non2xx"] + f["socket_errors"] for f in (one, floor, many))
     pct = "/".join(f"{one[f'latency_p{p}_us'] * ms:.2f}" for p in (75, 90, 99.9))
     rows = [
-        row("1 conn: median latency (ms)", one["latency_p50_us"] * ms, ".2f", "≤", 3),
+        # one client's median: at most 2.5 ms on a quiet run of the 2-core reference machine
+        row("1 conn: median latency (ms)", one["latency_p50_us"] * ms, ".2f", "≤", 2.5),
         row("1 conn: p99 latency (ms)", one["latency_p99_us"] * ms, ".2f", "≤", 6),
         Row("1 conn: p75/p90/p99.9 latency (ms)", pct),
         Row("1 conn: per request p50/p90/p99/p99.9 (ms)", raw_pct(one)),
