@@ -28,13 +28,12 @@ from .anthropometry import Bodies, from_percentile
 from .balance import STATUSES as BALANCE_STATUSES
 from .data import constants as K
 from .errors import InvalidInput
-from .fatigue import FatigueOptions
 from .limits import verdict_codes
 from .linkage import ANKLES, JOINTS, SIDES
 from .lowback import chaffin, schultz
 from .posture import LEFT, RIGHT, leg_direction, limb_direction, warning_flags
 from .results import L4L5, Analyses, Balance, Ground, L4L5Solutions
-from .task import L4L5Load, Options, StrengthOptions, Subject, Task
+from .task import FatigueOptions, L4L5Load, Options, StrengthOptions, Subject, Task
 from .vec import cross, dot, norm
 
 # Tasks vectorised together. Larger chunks gain nothing per task and their arrays leave

@@ -6,8 +6,8 @@ of strength: the fraction of maximum the demand takes, the maximum duty cycle (P
 2012's maximum acceptable effort, inverted) and the longest single exertion (Frey-Law &
 Avin 2010's endurance curves). The coefficients and their sources are in
 ``data/fatigue.json``. :func:`assess` works on the :class:`~ssp_core.strength.Strength`
-arrays and the tasks' ``options.fatigue``; :func:`task_json` is one task's ``fatigue``
-object.
+arrays and the tasks' ``options.fatigue`` (:class:`~ssp_core.task.FatigueOptions`, whose
+ranges are here).
 """
 
 from __future__ import annotations
@@ -16,15 +16,16 @@ import dataclasses
 import functools
 import math
 from collections.abc import Sequence
-from typing import Annotated, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
-from pydantic_core import PydanticCustomError
 
 from .data import table
 from .results import Fatigue, take
 from .strength import ENTRIES, Strength
+
+if TYPE_CHECKING:  # the input model, in task beside the other options
+    from .task import FatigueOptions
 
 _DATA = table("fatigue")
 _INPUT = _DATA["input"]
@@ -60,94 +61,6 @@ EXERTIONS_RANGE = tuple(int(x) for x in _INPUT["exertions_per_cycle_range"])
 WORKDAY_RANGE_S = tuple(float(x) for x in _INPUT["workday_range_s"])
 WORKDAY_DEFAULT_S = float(_INPUT["workday_default_s"])
 FIT_TOLERANCE = float(_INPUT["fit_tolerance"])
-
-
-def _fmt(x: float) -> str:
-    return f"{x:g}"
-
-
-def _integral(value: Any) -> Any:
-    """A JSON number with no fraction (``2.0``) is an integer, as JSON Schema reads it."""
-    if isinstance(value, float) and value.is_integer():
-        return int(value)
-    return value
-
-
-class FatigueOptions(BaseModel):
-    """``options.fatigue``: the duty cycle of the task over a working day (docs/model.md
-    §19): ``exertions_per_cycle`` exertions of ``exertion_duration_s`` every
-    ``cycle_time_s``."""
-
-    model_config = ConfigDict(
-        strict=True,
-        extra="forbid",
-        frozen=True,
-        allow_inf_nan=False,
-        json_schema_extra={
-            "examples": [{"cycle_time_s": 20.0, "exertions_per_cycle": 2, "exertion_duration_s": 4}]
-        },
-    )
-
-    cycle_time_s: Annotated[
-        float,
-        Field(
-            gt=0.0,
-            le=CYCLE_TIME_MAX_S,
-            description=f"Time of one work cycle. Above 0, at most {_fmt(CYCLE_TIME_MAX_S)} s.",
-            json_schema_extra={"x-unit": "s"},
-        ),
-    ]
-    exertions_per_cycle: Annotated[
-        int,
-        Field(
-            ge=EXERTIONS_RANGE[0],
-            le=EXERTIONS_RANGE[1],
-            description="How many times the posture is held in one cycle. An integer from "
-            f"{EXERTIONS_RANGE[0]} to {EXERTIONS_RANGE[1]}.",
-        ),
-        BeforeValidator(_integral),
-    ]
-    exertion_duration_s: Annotated[
-        float,
-        Field(
-            gt=0.0,
-            le=CYCLE_TIME_MAX_S,
-            description="How long each exertion lasts; all the exertions must fit in the "
-            "cycle (exertions_per_cycle × exertion_duration_s ≤ cycle_time_s). Above 0 s.",
-            json_schema_extra={"x-unit": "s"},
-        ),
-    ]
-    workday_s: Annotated[
-        float,
-        Field(
-            ge=WORKDAY_RANGE_S[0],
-            le=WORKDAY_RANGE_S[1],
-            description="Length of the working day (Potvin's 1/workday term). Range "
-            f"{_fmt(WORKDAY_RANGE_S[0])} to {_fmt(WORKDAY_RANGE_S[1])} s; default "
-            f"{_fmt(WORKDAY_DEFAULT_S)} s (8 hours).",
-            json_schema_extra={"x-unit": "s"},
-        ),
-    ] = WORKDAY_DEFAULT_S
-
-    @model_validator(mode="after")
-    def _fits(self) -> FatigueOptions:
-        busy_s = self.exertions_per_cycle * self.exertion_duration_s
-        if busy_s > self.cycle_time_s * (1.0 + FIT_TOLERANCE):
-            raise PydanticCustomError(
-                "fatigue_fit",
-                f"{self.exertions_per_cycle} exertions of {_fmt(self.exertion_duration_s)} s "
-                f"({_fmt(busy_s)} s) do not fit in a cycle of {_fmt(self.cycle_time_s)} s",
-                {
-                    "field": "exertion_duration_s",
-                    "accepted": "exertions_per_cycle × exertion_duration_s ≤ cycle_time_s",
-                },
-            )
-        return self
-
-    @property
-    def duty_cycle(self) -> float:
-        """DC = exertions × duration / cycle time (a fraction)."""
-        return self.exertions_per_cycle * self.exertion_duration_s / self.cycle_time_s
 
 
 def _options_arrays(options: Sequence[FatigueOptions | None]) -> np.ndarray:

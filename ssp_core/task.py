@@ -17,6 +17,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
@@ -26,10 +27,10 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from . import fatigue as fatigue_mod
 from . import strength as strength_mod
 from .anthropometry import Bodies, from_percentile
 from .data import constants as K
-from .fatigue import FatigueOptions
 from .landmarks import (
     ANGLES,
     ARM_HORIZONTAL,
@@ -445,6 +446,92 @@ LimitsChoice = Annotated[
         custom_error_context={"accepted": '"niosh" | "3dsspp" | {"action_n", "maximum_n"}'},
     ),
 ]
+
+
+def _integral(value: Any) -> Any:
+    """A JSON number with no fraction (``2.0``) is an integer, as JSON Schema reads it."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+class FatigueOptions(BaseModel):
+    """``options.fatigue``: the duty cycle of the task over a working day (docs/model.md
+    §19): ``exertions_per_cycle`` exertions of ``exertion_duration_s`` every
+    ``cycle_time_s``."""
+
+    model_config = ConfigDict(
+        strict=True,
+        extra="forbid",
+        frozen=True,
+        allow_inf_nan=False,
+        json_schema_extra={
+            "examples": [{"cycle_time_s": 20.0, "exertions_per_cycle": 2, "exertion_duration_s": 4}]
+        },
+    )
+
+    cycle_time_s: Annotated[
+        float,
+        Field(
+            gt=0.0,
+            le=fatigue_mod.CYCLE_TIME_MAX_S,
+            description="Time of one work cycle. Above 0, at most "
+            f"{_fmt(fatigue_mod.CYCLE_TIME_MAX_S)} s.",
+            json_schema_extra={"x-unit": "s"},
+        ),
+    ]
+    exertions_per_cycle: Annotated[
+        int,
+        Field(
+            ge=fatigue_mod.EXERTIONS_RANGE[0],
+            le=fatigue_mod.EXERTIONS_RANGE[1],
+            description="How many times the posture is held in one cycle. An integer from "
+            f"{fatigue_mod.EXERTIONS_RANGE[0]} to {fatigue_mod.EXERTIONS_RANGE[1]}.",
+        ),
+        BeforeValidator(_integral),
+    ]
+    exertion_duration_s: Annotated[
+        float,
+        Field(
+            gt=0.0,
+            le=fatigue_mod.CYCLE_TIME_MAX_S,
+            description="How long each exertion lasts; all the exertions must fit in the "
+            "cycle (exertions_per_cycle × exertion_duration_s ≤ cycle_time_s). Above 0 s.",
+            json_schema_extra={"x-unit": "s"},
+        ),
+    ]
+    workday_s: Annotated[
+        float,
+        Field(
+            ge=fatigue_mod.WORKDAY_RANGE_S[0],
+            le=fatigue_mod.WORKDAY_RANGE_S[1],
+            description="Length of the working day (Potvin's 1/workday term). Range "
+            f"{_fmt(fatigue_mod.WORKDAY_RANGE_S[0])} to "
+            f"{_fmt(fatigue_mod.WORKDAY_RANGE_S[1])} s; default "
+            f"{_fmt(fatigue_mod.WORKDAY_DEFAULT_S)} s (8 hours).",
+            json_schema_extra={"x-unit": "s"},
+        ),
+    ] = fatigue_mod.WORKDAY_DEFAULT_S
+
+    @model_validator(mode="after")
+    def _fits(self) -> FatigueOptions:
+        busy_s = self.exertions_per_cycle * self.exertion_duration_s
+        if busy_s > self.cycle_time_s * (1.0 + fatigue_mod.FIT_TOLERANCE):
+            raise PydanticCustomError(
+                "fatigue_fit",
+                f"{self.exertions_per_cycle} exertions of {_fmt(self.exertion_duration_s)} s "
+                f"({_fmt(busy_s)} s) do not fit in a cycle of {_fmt(self.cycle_time_s)} s",
+                {
+                    "field": "exertion_duration_s",
+                    "accepted": "exertions_per_cycle × exertion_duration_s ≤ cycle_time_s",
+                },
+            )
+        return self
+
+    @property
+    def duty_cycle(self) -> float:
+        """DC = exertions × duration / cycle time (a fraction)."""
+        return self.exertions_per_cycle * self.exertion_duration_s / self.cycle_time_s
 
 
 class Options(RequestModel):

@@ -16,9 +16,8 @@ from hypothesis import strategies as st
 import ssp_core
 from ssp_core import fatigue
 from ssp_core.analysis import WARM_UP_TASK
-from ssp_core.fatigue import FatigueOptions
 from ssp_core.strength import ENTRIES
-from ssp_core.task import Task
+from ssp_core.task import FatigueOptions, Task
 
 from .worked_examples import FATIGUE, FATIGUE_MAX_LOAD
 
