@@ -14,7 +14,8 @@
 #           mounted image root (private mount and pid namespaces, /proc and /dev
 #           mounted, root read-only with a tmpfs /tmp), on a free loopback port;
 #           then GET /livez, GET /readyz, POST /v1/analyses (L5/S1 compression
-#           within 1 % of 339 N), the uid of every process, and the image's
+#           within 1 % of 339 N), POST /v1/reports?format=pdf (the embedded font is
+#           in the image), the uid of every process, and the image's
 #           HEALTHCHECK command run the same way (and failing with no server).
 # 4. cleanup (trap): server stopped, image unmounted, working container and smoke
 #           image removed; the cached base stays.
@@ -527,6 +528,12 @@ else:
               f"(expected {expected:g} +/- {tol:.0%}): {'ok' if ok else 'WRONG'}", file=sys.stderr)
         if not ok:
             failures.append(f"compression_n {value} is not within {tol:.0%} of {expected}")
+# the report as PDF: its font ships in the package (app/report/fonts), so it must be in
+# the image, and nothing is written to the (read-only) root
+status, raw = request("POST", "/v1/reports?format=pdf", body.encode())
+print(f"[smoke] POST /v1/reports?format=pdf -> {status}, {len(raw)} bytes", file=sys.stderr)
+if status != 200 or not raw.startswith(b"%PDF-"):
+    failures.append(f"POST /v1/reports?format=pdf answered {status}: {raw[:300]!r}")
 for f in failures:
     print(f"[smoke] FAIL: {f}", file=sys.stderr)
 sys.exit(1 if failures else 0)

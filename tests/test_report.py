@@ -70,11 +70,31 @@ def test_without_a_name_or_fatigue() -> None:
     assert report.content.UNTITLED in page and "Localized fatigue" not in page
 
 
-def test_latin1_spells_out_what_the_pdf_fonts_lack() -> None:
+def test_latin1_spells_out_what_the_figures_fonts_lack() -> None:
     from app.report.pdf import latin1
 
     assert latin1("≤ 3 — N·m, 20 °") == "<= 3 - N·m, 20 °"
     assert latin1("名") == "?"
+
+
+def test_a_name_beyond_latin1_prints_as_given() -> None:
+    name = "Łódź hala 3 — Σ ≤ 5, ящик, Ærø"
+    _, text = pdf_pages_and_text(
+        report.render(ssp_core.Task.from_dict({**WITH_FATIGUE, "name": name}), "pdf")
+    )
+    assert name in text
+    assert "not in this PDF's font" not in text
+
+
+def test_characters_the_font_lacks_are_named_not_lost() -> None:
+    """A name the font cannot draw is still in the HTML report as given; the PDF shows
+    ? for the missing characters and says which, and where to see them."""
+    name = "倉庫 A — Łódź"
+    task = ssp_core.Task.from_dict({**WITH_FATIGUE, "name": name})
+    assert name in _text_of(report.render(task, "html").decode())
+    _, text = pdf_pages_and_text(report.render(task, "pdf"))
+    assert "?? A — Łódź" in text
+    assert "(U+5009, U+5EAB) are not in this PDF's font" in re.sub(r"\s+", " ", text)
 
 
 @pytest.mark.parametrize("name", sorted(ANALYSIS_EXAMPLES))

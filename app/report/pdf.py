@@ -1,9 +1,13 @@
 """The report as PDF, drawn with fpdf2 from the same :class:`~app.report.content.Report`
 as the HTML page.
 
-fpdf2's built-in fonts cover Latin-1 only (embedding a Unicode font would mean shipping
-one): the few other characters the report's own texts use are written out (``≤`` as
-``<=``, ``−`` as ``-``, …) and anything else becomes ``?``, in the PDF only.
+The text is set in DejaVu Sans (``fonts/``, embedded as a subset: Latin, Greek,
+Cyrillic and the mathematical signs the report uses), so a task's name prints as given.
+A character the font lacks (a CJK name, say) cannot be drawn: it is shown as ``?`` and
+the report says so in its first lines, pointing to the HTML report, which shows every
+character. The posture figure is drawn by fpdf2 with its built-in fonts (Latin-1): its
+labels are the model's own, and the few signs beyond Latin-1 are written out (``≤`` as
+``<=``, ...).
 """
 
 from __future__ import annotations
@@ -11,7 +15,9 @@ from __future__ import annotations
 import functools
 import io
 import re
+from pathlib import Path
 
+from fontTools.ttLib import TTFont
 from fpdf import FPDF
 from fpdf.fonts import FontFace
 
@@ -25,7 +31,10 @@ _SPELLED = {
 _TONE_RGB = {"ok": "#4a9d4a", "warn": "#d9a21b", "bad": "#c43c3c"}
 _STATUS_RGB = {"ok": (216, 240, 216), "warn": (251, 231, 181), "bad": (246, 201, 201)}
 _HEAD = FontFace(emphasis="BOLD", fill_color=(240, 240, 240))
-_FONT = "Helvetica"
+_FONT = "DejaVu"
+_FONT_FILES = {"": "DejaVuSans.ttf", "B": "DejaVuSans-Bold.ttf", "I": "DejaVuSans-Oblique.ttf"}
+_FONT_DIR = Path(__file__).with_name("fonts")
+MISSING_GLYPH = "?"
 _NOT_DRAWN = functools.partial(re.compile(r"<(title|desc)\b[^>]*>.*?</\1>", re.S).sub, "")
 _PAGE_W_MM = 190.0  # within A4's and Letter's widths less the margins
 # the posture figure (944 x 713): 160 mm wide is 121 mm tall, which leaves the tables,
@@ -34,8 +43,30 @@ _FIGURE_W_MM = 160.0
 _MARGIN_MM = 10.0
 
 
+@functools.cache
+def _drawable() -> frozenset[int]:
+    """The code points every face of the font draws."""
+    faces = [TTFont(_FONT_DIR / f, lazy=True).getBestCmap() for f in _FONT_FILES.values()]
+    return frozenset.intersection(*(frozenset(c) for c in faces))
+
+
+def undrawable(text: str) -> str:
+    """The characters of ``text`` the report's font cannot draw, each once, in order."""
+    if text.isascii():
+        return ""
+    have = _drawable()
+    return "".join(dict.fromkeys(c for c in text if ord(c) not in have and not c.isspace()))
+
+
+def drawable(text: str) -> str:
+    """``text`` with the characters the font lacks shown as ``?``."""
+    missing = undrawable(text)
+    return text if not missing else "".join(MISSING_GLYPH if c in missing else c for c in text)
+
+
 def latin1(text: str) -> str:
-    """``text`` in the core fonts' Latin-1: known characters spelled out, others ``?``."""
+    """``text`` in fpdf2's built-in fonts' Latin-1 (the figure's labels): known
+    characters spelled out, others ``?``."""
     if text.isascii():
         return text
     out = []
@@ -63,21 +94,23 @@ class _Doc(FPDF):
         # Letter is 216 mm wide, A4 297 mm tall: the content fits both (190 x ~260 mm)
         super().__init__(orientation="portrait", unit="mm", format=(215.9, 279.4))
         self.report = report
+        for style, name in _FONT_FILES.items():
+            self.add_font(_FONT, style, _FONT_DIR / name)
         self.set_margins(_MARGIN_MM, _MARGIN_MM, _MARGIN_MM)
         self.set_auto_page_break(True, margin=_MARGIN_MM)
-        self.set_title(latin1(report.title))
+        self.set_title(report.title)
         self.set_creator(f"ssp {report.version}")
 
     def heading(self, text: str) -> None:
         self.set_font(_FONT, "B", 9.5)
-        self.cell(0, 5, latin1(text), new_x="LMARGIN", new_y="NEXT")
+        self.cell(0, 5, drawable(text), new_x="LMARGIN", new_y="NEXT")
         self.set_draw_color(150, 150, 150)
         self.line(self.l_margin, self.get_y(), self.l_margin + _PAGE_W_MM, self.get_y())
         self.ln(0.8)
 
     def paragraph(self, text: str, size: float = 8.5, style: str = "") -> None:
         self.set_font(_FONT, style, size)
-        self.multi_cell(0, 3.8, latin1(text), new_x="LMARGIN", new_y="NEXT")
+        self.multi_cell(0, 3.8, drawable(text), new_x="LMARGIN", new_y="NEXT")
 
     def table_of(self, t: Table, widths: tuple[float, ...], size: float = 7.5) -> None:
         self.heading(t.title)
@@ -95,13 +128,13 @@ class _Doc(FPDF):
         ) as table:
             row = table.row()
             for h in header:
-                row.cell(latin1(h))
+                row.cell(drawable(h))
             for k, cells in enumerate(t.rows):
                 row = table.row()
                 unchecked = bool(t.bars) and t.bars[k] is None
                 style = FontFace(emphasis="ITALICS", color=(110, 110, 110)) if unchecked else None
                 for c in cells:
-                    row.cell(latin1(c), style=style)
+                    row.cell(drawable(c), style=style)
                 if t.bars:
                     bar = t.bars[k]
                     if bar is None:
@@ -113,13 +146,32 @@ class _Doc(FPDF):
         self.ln(1)
 
 
+def _texts(report: Report) -> str:
+    """Every text the PDF sets in its font."""
+    tables = [report.subject, report.loads, report.trunk, report.posture, report.low_back]
+    tables += [report.balance, report.strength, *([report.fatigue] if report.fatigue else [])]
+    cells = [c for t in tables for row in (t.header, *t.rows) for c in row]
+    notes = [t.title + " " + (t.note or "") for t in tables]
+    parts = [report.title, *report.summary, *report.fatigue_summary, *report.warnings]
+    return "\n".join([*parts, report.sources, *notes, *cells])
+
+
 def render(report: Report) -> bytes:
     """The PDF document of ``report``."""
     doc = _Doc(report)
     doc.add_page()
     doc.set_font(_FONT, "B", 15)
-    doc.multi_cell(0, 7, latin1(report.title), new_x="LMARGIN", new_y="NEXT")
-    doc.paragraph(f"Static strength report - {report.date} - ssp {report.version}", 8.5)
+    doc.multi_cell(0, 7, drawable(report.title), new_x="LMARGIN", new_y="NEXT")
+    doc.paragraph(f"Static strength report — {report.date} — ssp {report.version}", 8.5)
+    missing = undrawable(_texts(report))
+    if missing:
+        doc.paragraph(
+            f"Some characters of this task ({', '.join(f'U+{ord(c):04X}' for c in missing)}) "
+            f"are not in this PDF's font and are shown as {MISSING_GLYPH}; the HTML report "
+            "shows them all.",
+            8.5,
+            "B",
+        )
     doc.set_fill_color(*_STATUS_RGB[report.status_tone])
     doc.set_font(_FONT, "B", 9)
     doc.cell(60, 5, f"Overall: {report.status}", fill=True, new_x="LMARGIN", new_y="NEXT")
