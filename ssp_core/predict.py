@@ -1038,6 +1038,18 @@ def _least_shortfall(
     return c, res.status == 0, int(res.nit)
 
 
+def _stage_one(prob: Problem, base: Candidate) -> tuple[Candidate, int]:
+    """Step 7b (i) from c = 0, σ = the baseline's shortfalls + 0.001: its result and
+    iterations."""
+    P0 = _scaling(prob, np.zeros(prob.n_var), max(prob.st.smoothness_weight, 1e-2))
+    z0 = (
+        (base.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
+        (base.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
+    )
+    c_i, _, it_i = _least_shortfall(prob, P0, z0)
+    return _candidate(prob, c_i, False), it_i
+
+
 @dataclass
 class Solution:
     chosen: Candidate
@@ -1052,30 +1064,44 @@ def _ok(cand: Candidate) -> bool:
 
 
 def solve(prob: Problem) -> Solution:
-    """Step 7: the first start, the second when the first does not succeed, the answer."""
+    """Step 7: the first start, the second when the first does not succeed, the answer.
+
+    When the baseline is short of balance or ground reaction, step 7b (i)'s least
+    shortfall runs first: where even it leaves a shortfall above the reporting tolerance
+    (1e-4), the first start, which succeeds only with the shortfalls within 1e-6, is not
+    run (docs/model.md §18.7). Otherwise the runs and their results are step 7's: (i) is
+    the same computation whichever comes first."""
     n = prob.n_var
     zero = np.zeros(n)
     base = _candidate(prob, zero, False)
-    c1, ok1, it1 = _run_p(prob, zero, None, 0.0, 0.0)
-    first = _candidate(prob, c1, ok1)
-    iterations, starts = it1, 1
-    first_ok = _ok(first) and first.shortfall_b + first.shortfall_g <= VIOLATION_TOL
-    cands: list[tuple[str, Candidate]] = [("first_start", first)]
+    iterations, starts = 0, 0
+    cands: list[tuple[str, Candidate]] = []
+    least: tuple[Candidate, int] | None = None
+    if base.shortfall_b + base.shortfall_g > VIOLATION_TOL:
+        least = _stage_one(prob, base)
+        iterations += least[1]
+    hopeless = least is not None and max(least[0].shortfall_b, least[0].shortfall_g) > (
+        SHORTFALL_REPORT
+    )
+    first_ok = False
+    if not hopeless:
+        c1, ok1, it1 = _run_p(prob, zero, None, 0.0, 0.0)
+        first = _candidate(prob, c1, ok1)
+        iterations += it1
+        starts += 1
+        first_ok = _ok(first) and first.shortfall_b + first.shortfall_g <= VIOLATION_TOL
+        cands.append(("first_start", first))
     if not first_ok:
-        starts = 2
-        lam = prob.st.smoothness_weight
-        P0 = _scaling(prob, zero, max(lam, 1e-2))
-        z0 = (
-            (base.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
-            (base.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
-        )
-        c_i, _, it_i = _least_shortfall(prob, P0, z0)
-        mid = _candidate(prob, c_i, False)
+        starts += 1
+        if least is None:
+            least = _stage_one(prob, base)
+            iterations += least[1]
+        mid = least[0]
         sb = mid.shortfall_b + SHORTFALL_REPORT if mid.shortfall_b > VIOLATION_TOL else 0.0
         sg = mid.shortfall_g + SHORTFALL_REPORT if mid.shortfall_g > VIOLATION_TOL else 0.0
-        P1 = _scaling(prob, c_i.ravel(), lam)
-        c2, ok2, it2 = _run_p(prob, c_i.ravel(), P1, sb, sg)
-        iterations += it_i + it2
+        P1 = _scaling(prob, mid.c.ravel(), prob.st.smoothness_weight)
+        c2, ok2, it2 = _run_p(prob, mid.c.ravel(), P1, sb, sg)
+        iterations += it2
         cands.append(("second_start", _candidate(prob, c2, ok2)))
     base.success = first_ok
     cands.append(("baseline", base))

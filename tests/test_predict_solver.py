@@ -1,0 +1,98 @@
+"""The order of docs/model.md §18.7's runs: the least-shortfall run first when the baseline
+is short of balance or ground reaction, and the first start left out when even that run
+cannot keep them (ssp_core.predict.solve)."""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+from ssp_core import predict as P
+
+from .worked_examples import PREDICTIONS
+
+
+@pytest.fixture(autouse=True)
+def _one_thread() -> Iterator[None]:
+    with P._threads().limit(limits=1):
+        yield
+
+
+def _problem(request: dict[str, Any]) -> P.Problem:
+    req = P.PredictRequest.from_dict(request)
+    body = P.body_of(req)
+    st = P._setting(req, body)
+    q0 = np.radians(P._boundary(req, body, st, "start").q_deg)
+    q1 = np.radians(P._boundary(req, body, st, "end").q_deg)
+    return P.Problem(body, q0, q1, st)
+
+
+class _Spy:
+    """Records the runs solve makes: ('least',) and ('p', scaled?) in order."""
+
+    def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.calls: list[tuple[str, bool]] = []
+        stage_one, run_p = P._stage_one, P._run_p
+
+        def spy_stage_one(prob: P.Problem, base: P.Candidate) -> tuple[P.Candidate, int]:
+            self.calls.append(("least", True))
+            return stage_one(prob, base)
+
+        def spy_run_p(prob: P.Problem, c0: np.ndarray, Pm: Any, sb: float, sg: float) -> Any:
+            self.calls.append(("p", Pm is not None))
+            return run_p(prob, c0, Pm, sb, sg)
+
+        monkeypatch.setattr(P, "_stage_one", spy_stage_one)
+        monkeypatch.setattr(P, "_run_p", spy_run_p)
+
+
+def _score(c: P.Candidate) -> float:
+    return c.objective + c.smoothness + 1e6 * (c.shortfall_b + c.shortfall_g)
+
+
+def test_baseline_in_balance_runs_the_first_start_alone(monkeypatch: pytest.MonkeyPatch) -> None:
+    req = copy.deepcopy(PREDICTIONS["WE9"]["request"])
+    req["prediction"] = {"balance": "none"}
+    prob = _problem(req)
+    spy = _Spy(monkeypatch)
+    sol = P.solve(prob)
+    assert spy.calls == [("p", False)]  # no least-shortfall run: nothing to fall short of
+    assert (sol.name, sol.starts, sol.status) == ("first_start", 1, "converged")
+
+
+def test_least_shortfall_first_then_the_first_start_as_before(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    prob = _problem(PREDICTIONS["WE9"]["request"])  # the baseline is out of balance
+    base = P._candidate(prob, np.zeros(prob.n_var), False)
+    assert base.shortfall_b > 1e-4
+    # the first start on its own, as step 7a runs it
+    c1, ok1, it1 = P._run_p(prob, np.zeros(prob.n_var), None, 0.0, 0.0)
+    assert ok1
+    spy = _Spy(monkeypatch)
+    sol = P.solve(prob)
+    assert spy.calls == [("least", True), ("p", False)]
+    assert (sol.name, sol.starts, sol.status) == ("first_start", 1, "converged")
+    np.testing.assert_array_equal(sol.chosen.c.ravel(), c1)  # the same run, the same bits
+    assert sol.iterations > it1  # the least-shortfall run's iterations are counted
+
+
+def test_first_start_left_out_when_balance_cannot_be_kept(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    prob = _problem(PREDICTIONS["WE11"]["request"])
+    spy = _Spy(monkeypatch)
+    sol = P.solve(prob)
+    assert spy.calls == [("least", True), ("p", True)]
+    assert (sol.name, sol.starts) == ("second_start", 1)
+    assert sol.chosen.shortfall_b > 1e-4
+    # the first start, had it run, would not have been the answer (step 7c)
+    monkeypatch.undo()
+    c1, ok1, _ = P._run_p(prob, np.zeros(prob.n_var), None, 0.0, 0.0)
+    first = P._candidate(prob, c1, ok1)
+    assert not (P._ok(first) and first.shortfall_b + first.shortfall_g <= 1e-6)
+    assert first.violation > 1e-6 or _score(first) >= _score(sol.chosen)
