@@ -1066,7 +1066,9 @@ def _ok(cand: Candidate) -> bool:
 def solve(prob: Problem) -> Solution:
     """Step 7: the first start, the second when the first does not succeed, the answer.
 
-    When the baseline is short of balance or ground reaction, step 7b (i)'s least
+    The first start runs in scaled variables like the second's, c = P y from y = 0 with
+    P = (H + μ I)^(-1/2) at c = 0 and the problem's weight λ (docs/model.md §18.7). When
+    the baseline is short of balance or ground reaction, step 7b (i)'s least
     shortfall runs first: where even it leaves a shortfall above the reporting tolerance
     (1e-4), the first start, which succeeds only with the shortfalls within 1e-6, is not
     run (docs/model.md §18.7). Otherwise the runs and their results are step 7's: (i) is
@@ -1085,7 +1087,11 @@ def solve(prob: Problem) -> Solution:
     )
     first_ok = False
     if not hopeless:
-        c1, ok1, it1 = _run_p(prob, zero, None, 0.0, 0.0)
+        # in the second start's scaled variables at c = 0 with the problem's own weight:
+        # the same problem, better conditioned (WE10's first start took 128 iterations in
+        # c, 46 so)
+        P_first = _scaling(prob, zero, prob.st.smoothness_weight)
+        c1, ok1, it1 = _run_p(prob, zero, P_first, 0.0, 0.0)
         first = _candidate(prob, c1, ok1)
         iterations += it1
         starts += 1

@@ -1,6 +1,6 @@
-"""The order of docs/model.md §18.7's runs: the least-shortfall run first when the baseline
-is short of balance or ground reaction, and the first start left out when even that run
-cannot keep them (ssp_core.predict.solve)."""
+"""The runs of docs/model.md §18.7 (ssp_core.predict.solve): the first start in scaled
+variables, the least-shortfall run first when the baseline is short of balance or ground
+reaction, and the first start left out when even that run cannot keep them."""
 
 from __future__ import annotations
 
@@ -60,7 +60,7 @@ def test_baseline_in_balance_runs_the_first_start_alone(monkeypatch: pytest.Monk
     prob = _problem(req)
     spy = _Spy(monkeypatch)
     sol = P.solve(prob)
-    assert spy.calls == [("p", False)]  # no least-shortfall run: nothing to fall short of
+    assert spy.calls == [("p", True)]  # no least-shortfall run: nothing to fall short of
     assert (sol.name, sol.starts, sol.status) == ("first_start", 1, "converged")
 
 
@@ -70,12 +70,14 @@ def test_least_shortfall_first_then_the_first_start_as_before(
     prob = _problem(PREDICTIONS["WE9"]["request"])  # the baseline is out of balance
     base = P._candidate(prob, np.zeros(prob.n_var), False)
     assert base.shortfall_b > 1e-4
-    # the first start on its own, as step 7a runs it
-    c1, ok1, it1 = P._run_p(prob, np.zeros(prob.n_var), None, 0.0, 0.0)
+    # the first start on its own: from c = 0 in the scaled variables
+    zero = np.zeros(prob.n_var)
+    scale = P._scaling(prob, zero, prob.st.smoothness_weight)
+    c1, ok1, it1 = P._run_p(prob, zero, scale, 0.0, 0.0)
     assert ok1
     spy = _Spy(monkeypatch)
     sol = P.solve(prob)
-    assert spy.calls == [("least", True), ("p", False)]
+    assert spy.calls == [("least", True), ("p", True)]
     assert (sol.name, sol.starts, sol.status) == ("first_start", 1, "converged")
     np.testing.assert_array_equal(sol.chosen.c.ravel(), c1)  # the same run, the same bits
     assert sol.iterations > it1  # the least-shortfall run's iterations are counted
@@ -90,9 +92,25 @@ def test_first_start_left_out_when_balance_cannot_be_kept(
     assert spy.calls == [("least", True), ("p", True)]
     assert (sol.name, sol.starts) == ("second_start", 1)
     assert sol.chosen.shortfall_b > 1e-4
-    # the first start, had it run, would not have been the answer (step 7c)
+    # the first start, had it run (scaled, or in c as first written), would not have been
+    # the answer (step 7c)
     monkeypatch.undo()
-    c1, ok1, _ = P._run_p(prob, np.zeros(prob.n_var), None, 0.0, 0.0)
-    first = P._candidate(prob, c1, ok1)
-    assert not (P._ok(first) and first.shortfall_b + first.shortfall_g <= 1e-6)
-    assert first.violation > 1e-6 or _score(first) >= _score(sol.chosen)
+    zero = np.zeros(prob.n_var)
+    for scale in (P._scaling(prob, zero, prob.st.smoothness_weight), None):
+        c1, ok1, _ = P._run_p(prob, zero, scale, 0.0, 0.0)
+        first = P._candidate(prob, c1, ok1)
+        assert not (P._ok(first) and first.shortfall_b + first.shortfall_g <= 1e-6)
+        assert first.violation > 1e-6 or _score(first) >= _score(sol.chosen)
+
+
+def test_scaled_first_start_reaches_the_same_optimum_as_in_c() -> None:
+    """The scaling changes SLSQP's path, not the problem: on WE9 both reach one optimum."""
+    prob = _problem(PREDICTIONS["WE9"]["request"])
+    zero = np.zeros(prob.n_var)
+    got = []
+    for scale in (P._scaling(prob, zero, prob.st.smoothness_weight), None):
+        c1, ok1, _ = P._run_p(prob, zero, scale, 0.0, 0.0)
+        cand = P._candidate(prob, c1, ok1)
+        assert P._ok(cand) and cand.shortfall_b + cand.shortfall_g <= 1e-6
+        got.append(cand.objective + cand.smoothness)
+    assert got[0] == pytest.approx(got[1], rel=1e-6)
