@@ -534,6 +534,8 @@ def _rho_terms(f: Any, fd: Any, fdd: Any) -> tuple[Any, ...]:
     if isinstance(f, ad.Dual):
         rho = ad.Dual(rho, f.d * (-k * g1)[..., None])
         g1 = ad.Dual(g1, f.d * (-g2)[..., None])
+    if fd is None:  # at rest: ψ only
+        return 0.5 * math.pi - rho, None, None
     rho_d = -k * g1 * fd
     rho_dd = k * (g2 * fd**2 - g1 * fdd)
     return 0.5 * math.pi - rho, -rho_d, -rho_dd
@@ -552,51 +554,72 @@ _DEMAND_SIGN = np.array([-1.0, 1.0, -1.0, -1.0, -1.0])
 
 def pointwise(body: Body, q: Any, qd: Any, qdd: Any) -> Point:
     """Step 3-4 at every point: q, q̇, q̈ of shape (..., 5) in rad, rad/s, rad/s² (arrays,
-    or :class:`dual.Dual` s: then every field is a Dual with its exact derivatives)."""
-    psi, psid, psidd = _rho_terms(q[..., 2], qd[..., 2], qdd[..., 2])
+    or :class:`dual.Dual` s: then every field is a Dual with its exact derivatives).
+
+    q̇ = q̈ = None is the body at rest (step 8): the terms that vanish there (the
+    accelerations, the inertial forces and moments) are left out, which gives the values
+    of q̇ = q̈ = 0 bit for bit (those terms only add zeros)."""
+    if qd is None:
+        psi = _rho_terms(q[..., 2], None, None)[0]
+    else:
+        psi, psid, psidd = _rho_terms(q[..., 2], qd[..., 2], qdd[..., 2])
     # link angles v0..v5: lower leg, upper leg, trunk axis, pelvis, upper arm, forearm
     th = ad.stack([q[..., 0], q[..., 1], q[..., 2], psi, q[..., 3], q[..., 4]], axis=-1)
-    thd = ad.stack([qd[..., 0], qd[..., 1], qd[..., 2], psid, qd[..., 3], qd[..., 4]], axis=-1)
-    thdd = ad.stack(
-        [qdd[..., 0], qdd[..., 1], qdd[..., 2], psidd, qdd[..., 3], qdd[..., 4]], axis=-1
-    )
     c, s = ad.cos(th), ad.sin(th)
     L = body.lengths_m
     vy, vz = L * c, L * s
-    ay = L * (-thdd * s - thd**2 * c)
-    az = L * (thdd * c - thd**2 * s)
     A = body.ankle_m
-    # centres of mass (load, forearms, upper arms, trunk, pelvis, upper legs, lower legs)
-    # and the joints, and their accelerations (the ankles are fixed): the four
-    # coordinates' sums at once (elementwise, the same bits as one by one)
-    lead = (4,) + (1,) * (np.ndim(ad.value(vy)) - 1)
-    origin = np.array([A[0], A[1], 0.0, 0.0]).reshape(lead)
-    sums, joints4 = _places(ad.stack_first([vy, vz, ay, az]), origin)
-    ry, rz, aiy, aiz = sums[0], sums[1], sums[2], sums[3]
+    m = body.masses_kg
+    c_fy: Any = None
+    if qd is None:
+        lead = (2,) + (1,) * (np.ndim(ad.value(vy)) - 1)
+        sums, joints4 = _places(ad.stack_first([vy, vz]), np.array([A[0], A[1]]).reshape(lead))
+        ry = sums[0]
+        fz = np.broadcast_to(m[:7] * -G, np.shape(ad.value(ry)))
+        own = ry * fz
+    else:
+        thd = ad.stack([qd[..., 0], qd[..., 1], qd[..., 2], psid, qd[..., 3], qd[..., 4]], -1)
+        thdd = ad.stack(
+            [qdd[..., 0], qdd[..., 1], qdd[..., 2], psidd, qdd[..., 3], qdd[..., 4]], axis=-1
+        )
+        ay = L * (-thdd * s - thd**2 * c)
+        az = L * (thdd * c - thd**2 * s)
+        # centres of mass (load, forearms, upper arms, trunk, pelvis, upper legs, lower
+        # legs) and the joints, and their accelerations (the ankles are fixed): the four
+        # coordinates' sums at once (elementwise, the same bits as one by one)
+        lead = (4,) + (1,) * (np.ndim(ad.value(vy)) - 1)
+        origin = np.array([A[0], A[1], 0.0, 0.0]).reshape(lead)
+        sums, joints4 = _places(ad.stack_first([vy, vz, ay, az]), origin)
+        ry, rz, aiy, aiz = sums[0], sums[1], sums[2], sums[3]
+        fy = -m[:7] * aiy
+        fz = m[:7] * (-G - aiz)
+        # inertial moments of the rotating segments (forearm, upper arm, trunk, upper leg,
+        # lower leg)
+        trunk_len = ad.hypot(vy[..., 2] - vy[..., 3], vz[..., 2] - vz[..., 3])
+        seg_len = ad.stack(
+            [
+                L[5] + 0 * trunk_len,
+                L[4] + 0 * trunk_len,
+                trunk_len,
+                L[1] + 0 * trunk_len,
+                L[0] + 0 * trunk_len,
+            ],
+            axis=-1,
+        )
+        rot_acc = ad.stack(
+            [qdd[..., 4], qdd[..., 3], qdd[..., 2], qdd[..., 1], qdd[..., 0]], axis=-1
+        )
+        tau = -m[[1, 2, 3, 5, 6]] * (body.gyration * seg_len) ** 2 * rot_acc
+        none = 0.0 * fy[..., 0]  # the load and the pelvis have no inertial moment
+        tau_b = ad.stack(
+            [none, tau[..., 0], tau[..., 1], tau[..., 2], none, tau[..., 3], tau[..., 4]]
+        )
+        own = ry * fz - rz * fy + tau_b
+        c_fy = ad.cumsum(fy)
+    # cumulative sums over the bodies from the load outward
+    c_own, c_fz = ad.cumsum(own), ad.cumsum(fz)
     joints_y = tuple(j[0] for j in joints4)
     joints_z = tuple(j[1] for j in joints4)
-    m = body.masses_kg
-    fy = -m[:7] * aiy
-    fz = m[:7] * (-G - aiz)
-    # inertial moments of the rotating segments (forearm, upper arm, trunk, upper leg, lower leg)
-    trunk_len = ad.hypot(vy[..., 2] - vy[..., 3], vz[..., 2] - vz[..., 3])
-    seg_len = ad.stack(
-        [
-            L[5] + 0 * trunk_len,
-            L[4] + 0 * trunk_len,
-            trunk_len,
-            L[1] + 0 * trunk_len,
-            L[0] + 0 * trunk_len,
-        ],
-        axis=-1,
-    )
-    rot_acc = ad.stack([qdd[..., 4], qdd[..., 3], qdd[..., 2], qdd[..., 1], qdd[..., 0]], axis=-1)
-    tau = -m[[1, 2, 3, 5, 6]] * (body.gyration * seg_len) ** 2 * rot_acc
-    none = 0.0 * fy[..., 0]  # the load and the pelvis have no inertial moment
-    tau_b = ad.stack([none, tau[..., 0], tau[..., 1], tau[..., 2], none, tau[..., 3], tau[..., 4]])
-    # cumulative sums over the bodies from the load outward
-    own = ry * fz - rz * fy + tau_b
-    c_own, c_fy, c_fz = ad.cumsum(own), ad.cumsum(fy), ad.cumsum(fz)
 
     # the five joints' moments at once: about the ankle, knee, hip centre, shoulder centre
     # and elbow, of the bodies beyond each (the first 7, 6, 5, 3 and 2 of the sums)
@@ -604,7 +627,9 @@ def pointwise(body: Body, q: Any, qd: Any, qdd: Any) -> Point:
     p_y = ad.stack([A[0] + 0.0 * e_y, k_y, h_y, s_y, e_y])
     p_z = ad.stack([A[1] + 0.0 * e_z, k_z, h_z, s_z, e_z])
     beyond = [6, 5, 4, 2, 1]
-    moment = c_own[..., beyond] - p_y * c_fz[..., beyond] + p_z * c_fy[..., beyond]
+    moment = c_own[..., beyond] - p_y * c_fz[..., beyond]
+    if c_fy is not None:
+        moment = moment + p_z * c_fy[..., beyond]
     demand = 0.5 * (_DEMAND_SIGN * moment)
     # ground: the feet at rest at their rectangle's centre, on the floor
     foot_y = _MID * body.stature_m
@@ -1128,9 +1153,8 @@ def solve(prob: Problem) -> Solution:
 # --- 8. posture from a grip target ---------------------------------------------------------
 
 
-def _static(body: Body, q: np.ndarray) -> Point:
-    z = np.zeros_like(q)
-    return pointwise(body, q, z, z)
+def _static(body: Body, q: Any) -> Point:
+    return pointwise(body, q, None, None)
 
 
 def _grid_axis(key: str) -> np.ndarray:

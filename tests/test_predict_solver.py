@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ssp_core import predict as P
 
@@ -25,10 +27,10 @@ def _one_thread() -> Iterator[None]:
 def _problem(request: dict[str, Any]) -> P.Problem:
     req = P.PredictRequest.from_dict(request)
     body = P.body_of(req)
-    st = P._setting(req, body)
-    q0 = np.radians(P._boundary(req, body, st, "start").q_deg)
-    q1 = np.radians(P._boundary(req, body, st, "end").q_deg)
-    return P.Problem(body, q0, q1, st)
+    setting = P._setting(req, body)
+    q0 = np.radians(P._boundary(req, body, setting, "start").q_deg)
+    q1 = np.radians(P._boundary(req, body, setting, "end").q_deg)
+    return P.Problem(body, q0, q1, setting)
 
 
 class _Spy:
@@ -114,3 +116,31 @@ def test_scaled_first_start_reaches_the_same_optimum_as_in_c() -> None:
         assert P._ok(cand) and cand.shortfall_b + cand.shortfall_g <= 1e-6
         got.append(cand.objective + cand.smoothness)
     assert got[0] == pytest.approx(got[1], rel=1e-6)
+
+
+@given(
+    st.lists(
+        st.tuples(
+            st.floats(45, 120),
+            st.floats(40, 180),
+            st.floats(0, 120),
+            st.floats(-180, 180),
+            st.floats(-180, 180),
+        ),
+        min_size=1,
+        max_size=12,
+    ),
+    st.sampled_from(["WE9", "WE10"]),
+)
+@settings(max_examples=25, deadline=None)
+def test_body_at_rest_is_the_motion_with_zero_rates_bit_for_bit(
+    rows: list[tuple[float, ...]], name: str
+) -> None:
+    body = P.body_of(P.PredictRequest.from_dict(PREDICTIONS[name]["request"]))
+    q = np.radians(np.array(rows))
+    zero = np.zeros_like(q)
+    moving, rest = P.pointwise(body, q, zero, zero), P.pointwise(body, q, None, None)
+    for f in P._POINT_FIELDS:
+        a, b = getattr(moving, f), getattr(rest, f)
+        assert a.shape == b.shape, f
+        np.testing.assert_array_equal(a, b, err_msg=f)
