@@ -91,6 +91,9 @@ FD_STEP_RAD = 1e-6
 VIOLATION_TOL = 1e-6
 SHORTFALL_REPORT = 1e-4
 SCALE_SIGMA = 1e-3
+# the check that a least-shortfall result short by more than SHORTFALL_REPORT is not
+# simply held there by its effort term (docs/model.md §18.7, project)
+FEASIBILITY_CHECK_MAXITER = 10
 
 # --- input models --------------------------------------------------------------------------
 
@@ -1007,26 +1010,33 @@ def _scaling(prob: Problem, c_start: np.ndarray, weight: float) -> np.ndarray:
 
 
 def _least_shortfall(
-    prob: Problem, P: np.ndarray, z0: tuple[float, float]
+    prob: Problem,
+    P: np.ndarray,
+    z0: tuple[float, float],
+    c_start: np.ndarray | None = None,
+    effort: float = 1e-3,
+    maxiter: int = MAXITER,
 ) -> tuple[np.ndarray, bool, int]:
-    """Step 7b (i): minimise σ_b/0.001 + σ_g/0.001 + 1e-3 (J + R₁) from c = 0."""
+    """Step 7b (i): minimise σ_b/0.001 + σ_g/0.001 + 1e-3 (J + R₁) from c = 0; with
+    ``effort`` 0 from ``c_start`` (c = c_start + P y), the shortfalls alone."""
     lam1 = max(prob.st.smoothness_weight, 1e-2)
     ex = _Exact(prob)
     n = prob.n_var
     has_bal = prob.st.balance is not None
 
     def split(x: np.ndarray) -> tuple[np.ndarray, float, float]:
-        return _mm(P, x[:n]), x[n], x[n + 1]
+        c = _mm(P, x[:n]) if c_start is None else c_start + _mm(P, x[:n])
+        return c, x[n], x[n + 1]
 
     def fun(x: np.ndarray) -> float:
         c, zb, zg = split(x)
         ev = ex.value(c)
-        return float(zb + zg + 1e-3 * (ev.objective[0] + lam1 * ev.smooth_unit[0]))
+        return float(zb + zg + effort * (ev.objective[0] + lam1 * ev.smooth_unit[0]))
 
     def jac(x: np.ndarray) -> np.ndarray:
         c, _, _ = split(x)
         dv = ex.derivatives(c)
-        g = 1e-3 * _mm(dv.objective + lam1 * dv.smooth_unit, P)
+        g = effort * _mm(dv.objective + lam1 * dv.smooth_unit, P)
         return np.concatenate([g, [1.0, 1.0]])
 
     def cons(x: np.ndarray) -> np.ndarray:
@@ -1057,22 +1067,22 @@ def _least_shortfall(
         jac=jac,
         method="SLSQP",
         constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
-        options={"maxiter": MAXITER, "ftol": FTOL},
+        options={"maxiter": maxiter, "ftol": FTOL},
     )
     c, _, _ = split(res.x)
     return c, res.status == 0, int(res.nit)
 
 
 def _stage_one(prob: Problem, base: Candidate) -> tuple[Candidate, int]:
-    """Step 7b (i) from c = 0, σ = the baseline's shortfalls + 0.001: its result and
-    iterations."""
+    """Step 7b (i) from c = 0, σ = the baseline's shortfalls + 0.001: its result (its
+    ``success`` SLSQP's) and iterations."""
     P0 = _scaling(prob, np.zeros(prob.n_var), max(prob.st.smoothness_weight, 1e-2))
     z0 = (
         (base.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
         (base.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
     )
-    c_i, _, it_i = _least_shortfall(prob, P0, z0)
-    return _candidate(prob, c_i, False), it_i
+    c_i, ok_i, it_i = _least_shortfall(prob, P0, z0)
+    return _candidate(prob, c_i, ok_i), it_i
 
 
 @dataclass
@@ -1093,29 +1103,43 @@ def solve(prob: Problem) -> Solution:
 
     The first start runs in scaled variables like the second's, c = P y from y = 0 with
     P = (H + μ I)^(-1/2) at c = 0 and the problem's weight λ (docs/model.md §18.7). When
-    the baseline is short of balance or ground reaction, step 7b (i)'s least
-    shortfall runs first: where even it leaves a shortfall above the reporting tolerance
-    (1e-4), the first start, which succeeds only with the shortfalls within 1e-6, is not
-    run (docs/model.md §18.7). Otherwise the runs and their results are step 7's: (i) is
+    the baseline is short of balance or ground reaction, step 7b (i)'s least shortfall
+    runs first. The first start, which succeeds only with the shortfalls within 1e-6, is
+    left out where (i) converged short by more than the reporting tolerance (1e-4) and
+    a short run from its result on the shortfalls alone (no effort term) does not bring
+    them within 1e-6 either. Otherwise the runs and their results are step 7's: (i) is
     the same computation whichever comes first."""
     n = prob.n_var
     zero = np.zeros(n)
+    lam = prob.st.smoothness_weight
     base = _candidate(prob, zero, False)
     iterations, starts = 0, 0
     cands: list[tuple[str, Candidate]] = []
     least: tuple[Candidate, int] | None = None
+    P1: np.ndarray | None = None  # the second start's scaling at (i)'s result
+    hopeless = False
     if base.shortfall_b + base.shortfall_g > VIOLATION_TOL:
         least = _stage_one(prob, base)
-        iterations += least[1]
-    hopeless = least is not None and max(least[0].shortfall_b, least[0].shortfall_g) > (
-        SHORTFALL_REPORT
-    )
+        mid, it_i, ok_i = least[0], least[1], least[0].success
+        iterations += it_i
+        if ok_i and max(mid.shortfall_b, mid.shortfall_g) > SHORTFALL_REPORT:
+            P1 = _scaling(prob, mid.c.ravel(), lam)
+            z0 = (
+                (mid.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
+                (mid.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
+            )
+            c_f, _, it_f = _least_shortfall(
+                prob, P1, z0, mid.c.ravel(), effort=0.0, maxiter=FEASIBILITY_CHECK_MAXITER
+            )
+            iterations += it_f
+            check = _candidate(prob, c_f, False)
+            hopeless = check.shortfall_b + check.shortfall_g > VIOLATION_TOL
     first_ok = False
     if not hopeless:
         # in the second start's scaled variables at c = 0 with the problem's own weight:
         # the same problem, better conditioned (WE10's first start took 128 iterations in
         # c, 46 so)
-        P_first = _scaling(prob, zero, prob.st.smoothness_weight)
+        P_first = _scaling(prob, zero, lam)
         c1, ok1, it1 = _run_p(prob, zero, P_first, 0.0, 0.0)
         first = _candidate(prob, c1, ok1)
         iterations += it1
@@ -1130,7 +1154,8 @@ def solve(prob: Problem) -> Solution:
         mid = least[0]
         sb = mid.shortfall_b + SHORTFALL_REPORT if mid.shortfall_b > VIOLATION_TOL else 0.0
         sg = mid.shortfall_g + SHORTFALL_REPORT if mid.shortfall_g > VIOLATION_TOL else 0.0
-        P1 = _scaling(prob, mid.c.ravel(), prob.st.smoothness_weight)
+        if P1 is None:
+            P1 = _scaling(prob, mid.c.ravel(), lam)
         c2, ok2, it2 = _run_p(prob, mid.c.ravel(), P1, sb, sg)
         iterations += it2
         cands.append(("second_start", _candidate(prob, c2, ok2)))

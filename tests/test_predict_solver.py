@@ -34,21 +34,23 @@ def _problem(request: dict[str, Any]) -> P.Problem:
 
 
 class _Spy:
-    """Records the runs solve makes: ('least',) and ('p', scaled?) in order."""
+    """Records the runs solve makes, in order: "i" (step 7b (i)), "check" (the shortfalls
+    alone from (i)'s result), "first" (P(0) from c = 0, scaled) and "p(σ)" (step 7b (ii))."""
 
     def __init__(self, monkeypatch: pytest.MonkeyPatch) -> None:
-        self.calls: list[tuple[str, bool]] = []
-        stage_one, run_p = P._stage_one, P._run_p
+        self.calls: list[str] = []
+        least, run_p = P._least_shortfall, P._run_p
 
-        def spy_stage_one(prob: P.Problem, base: P.Candidate) -> tuple[P.Candidate, int]:
-            self.calls.append(("least", True))
-            return stage_one(prob, base)
+        def spy_least(prob: P.Problem, *args: Any, **kw: Any) -> Any:
+            self.calls.append("check" if kw.get("effort", 1e-3) == 0.0 else "i")
+            return least(prob, *args, **kw)
 
         def spy_run_p(prob: P.Problem, c0: np.ndarray, Pm: Any, sb: float, sg: float) -> Any:
-            self.calls.append(("p", Pm is not None))
+            assert Pm is not None  # every P run is in scaled variables
+            self.calls.append("first" if not c0.any() and sb == sg == 0.0 else "p(σ)")
             return run_p(prob, c0, Pm, sb, sg)
 
-        monkeypatch.setattr(P, "_stage_one", spy_stage_one)
+        monkeypatch.setattr(P, "_least_shortfall", spy_least)
         monkeypatch.setattr(P, "_run_p", spy_run_p)
 
 
@@ -62,7 +64,7 @@ def test_baseline_in_balance_runs_the_first_start_alone(monkeypatch: pytest.Monk
     prob = _problem(req)
     spy = _Spy(monkeypatch)
     sol = P.solve(prob)
-    assert spy.calls == [("p", True)]  # no least-shortfall run: nothing to fall short of
+    assert spy.calls == ["first"]  # no least-shortfall run: nothing to fall short of
     assert (sol.name, sol.starts, sol.status) == ("first_start", 1, "converged")
 
 
@@ -79,7 +81,7 @@ def test_least_shortfall_first_then_the_first_start_as_before(
     assert ok1
     spy = _Spy(monkeypatch)
     sol = P.solve(prob)
-    assert spy.calls == [("least", True), ("p", True)]
+    assert spy.calls == ["i", "first"]  # (i) ends within 1e-4: no check, the first start
     assert (sol.name, sol.starts, sol.status) == ("first_start", 1, "converged")
     np.testing.assert_array_equal(sol.chosen.c.ravel(), c1)  # the same run, the same bits
     assert sol.iterations > it1  # the least-shortfall run's iterations are counted
@@ -91,7 +93,7 @@ def test_first_start_left_out_when_balance_cannot_be_kept(
     prob = _problem(PREDICTIONS["WE11"]["request"])
     spy = _Spy(monkeypatch)
     sol = P.solve(prob)
-    assert spy.calls == [("least", True), ("p", True)]
+    assert spy.calls == ["i", "check", "p(σ)"]
     assert (sol.name, sol.starts) == ("second_start", 1)
     assert sol.chosen.shortfall_b > 1e-4
     # the first start, had it run (scaled, or in c as first written), would not have been
@@ -103,6 +105,41 @@ def test_first_start_left_out_when_balance_cannot_be_kept(
         first = P._candidate(prob, c1, ok1)
         assert not (P._ok(first) and first.shortfall_b + first.shortfall_g <= 1e-6)
         assert first.violation > 1e-6 or _score(first) >= _score(sol.chosen)
+
+
+def _short_stage_one(
+    monkeypatch: pytest.MonkeyPatch, success: bool
+) -> tuple[P.Problem, P.Candidate]:
+    """WE9 with (i) replaced by the baseline itself (short by 71 mm), as if (i) had ended
+    there (converged or not)."""
+    prob = _problem(PREDICTIONS["WE9"]["request"])
+    base = P._candidate(prob, np.zeros(prob.n_var), success)
+    assert base.shortfall_b > 0.05
+    monkeypatch.setattr(P, "_stage_one", lambda prob, b: (base, 7))
+    return prob, base
+
+
+def test_first_start_runs_when_the_check_finds_the_shortfalls_removable(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    prob, _ = _short_stage_one(monkeypatch, success=True)
+    spy = _Spy(monkeypatch)
+    sol = P.solve(prob)
+    # the check from the baseline brings its 71 mm within 1e-6 in a few iterations:
+    # WE9 can keep balance, so the first start runs and is the answer
+    assert spy.calls == ["check", "first"]
+    assert (sol.name, sol.starts, sol.status) == ("first_start", 1, "converged")
+    assert sol.chosen.shortfall_b <= 1e-6
+
+
+def test_first_start_runs_when_the_least_shortfall_run_did_not_converge(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    prob, _ = _short_stage_one(monkeypatch, success=False)
+    spy = _Spy(monkeypatch)
+    sol = P.solve(prob)
+    assert spy.calls == ["first"]  # an unconverged (i) proves nothing: no check
+    assert sol.name == "first_start"
 
 
 def test_scaled_first_start_reaches_the_same_optimum_as_in_c() -> None:
