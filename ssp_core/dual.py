@@ -3,10 +3,11 @@
 A :class:`Dual` is a value array ``v`` of shape ``S`` and its derivatives ``d`` of shape
 ``(*S, n)`` with respect to n inputs. The operators and the functions below
 (:func:`cos`, :func:`sin`, :func:`hypot`, :func:`expit`, :func:`softplus`, :func:`stack`,
-:func:`cumsum`, :func:`where`) apply the chain rule exactly, and take plain arrays too
-(then they are the numpy function), so one piece of code gives either the values or the
-values with their exact derivatives. The values of a Dual are computed by the same numpy
-operations, in the same order, as the plain arrays' (the same bits).
+:func:`concatenate`, :func:`sum_last`, :func:`cumsum`, :func:`where`) apply the chain rule
+exactly, and take plain arrays too (then they are the numpy function), so one piece of
+code gives either the values or the values with their exact derivatives. The values of a
+Dual are computed by the same numpy operations, in the same order, as the plain arrays'
+(the same bits).
 
 Only what the predicted lift's model uses is here: it is not a general library (none of
 the maintained automatic-differentiation libraries vectorises forward mode over numpy
@@ -155,6 +156,26 @@ def stack(xs: Sequence[Any], axis: int = -1) -> Any:
     return Dual(v, d)
 
 
+def concatenate(xs: Sequence[Any]) -> Any:
+    """numpy.concatenate along the last axis; plain parts get no tangent."""
+    duals = [x for x in xs if isinstance(x, Dual)]
+    if not duals:
+        return np.concatenate(xs, axis=-1)
+    n = duals[0].d.shape[-1]
+    v = np.concatenate([value(x) for x in xs], axis=-1)
+    d = np.concatenate(
+        [x.d if isinstance(x, Dual) else np.zeros((*np.shape(x), n)) for x in xs], axis=-2
+    )
+    return Dual(v, d)
+
+
+def sum_last(x: Any) -> Any:
+    """numpy.sum over the last axis."""
+    if isinstance(x, Dual):
+        return Dual(np.sum(x.v, axis=-1), np.sum(x.d, axis=-2))
+    return np.sum(x, axis=-1)
+
+
 def stack_first(xs: Sequence[Any]) -> Any:
     """numpy.stack along a new first axis (all Duals or all arrays)."""
     if isinstance(xs[0], Dual):
@@ -181,6 +202,7 @@ def where(mask: np.ndarray, a: Any, b: Any) -> Any:
 
 __all__ = [
     "Dual",
+    "concatenate",
     "cos",
     "cumsum",
     "expit",
@@ -189,6 +211,7 @@ __all__ = [
     "softplus",
     "stack",
     "stack_first",
+    "sum_last",
     "value",
     "where",
 ]

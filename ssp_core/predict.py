@@ -1187,19 +1187,20 @@ def _grid_axis(key: str) -> np.ndarray:
     return lo + step * np.arange(round((hi - lo) / step) + 1)
 
 
-def _static_margins(body: Body, q: np.ndarray, st: Setting, pt: Point) -> np.ndarray:
-    """Step 8's constraints of static postures q (rad): ranges (rad), balance (m), box (m)."""
+def _static_margins(body: Body, q: Any, st: Setting, pt: Point) -> Any:
+    """Step 8's constraints of static postures q (rad): ranges (rad), balance (m), box (m)
+    (arrays, or Duals when ``pt``'s fields are)."""
     jr = pt.joint_rad
     parts = [jr - RANGES_RAD[:, 0], RANGES_RAD[:, 1] - jr]
     if st.balance is not None:
         lo, hi = st.balance
-        parts.append(np.stack([pt.cop_y_m - lo, hi - pt.cop_y_m], axis=-1))
+        parts.append(ad.stack([pt.cop_y_m - lo, hi - pt.cop_y_m], axis=-1))
     parts.append(box_margins(pt.grip_m, pt.knee_m, st))
-    return np.concatenate(parts, axis=-1)
+    return ad.concatenate(parts)
 
 
-def _criterion(pt: Point) -> np.ndarray:
-    return np.sum((pt.demand_nm / pt.strength_nm) ** 2, axis=-1)
+def _criterion(pt: Point) -> Any:
+    return ad.sum_last((pt.demand_nm / pt.strength_nm) ** 2)
 
 
 def posture_from_grip(
@@ -1250,36 +1251,52 @@ def _polish(
     body: Body, st: Setting, tgt: np.ndarray, x0: np.ndarray, c0: float
 ) -> tuple[np.ndarray, float]:
     """Step 8 (iii): SLSQP from a grid posture (degrees), the grip held at ``tgt``; the
-    grid posture itself when the polish breaks a constraint or raises the criterion."""
-    step_deg = math.degrees(FD_STEP_RAD)
+    grid posture itself when the polish breaks a constraint or raises the criterion.
 
-    def evals(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        eye = np.eye(x.size) * step_deg
-        xs = np.radians(np.concatenate([x[None], x + eye, x - eye]))
-        p = _static(body, xs)
-        return _criterion(p), _static_margins(body, xs, st, p), p.grip_m - tgt
+    The derivatives are exact (:mod:`dual`, the five angles seeded; the values with them
+    are the plain evaluation's bit for bit) and computed only where SLSQP asks for them,
+    the values alone at the line search's trial points (docs/model.md §18.8)."""
 
-    get = _Memo(evals)
-
-    def dif(v: np.ndarray) -> np.ndarray:
-        return np.moveaxis((v[1:6] - v[6:]) / (2 * step_deg), 0, -1)
-
+    val = _Memo(functools.partial(_grip_values, body, st, tgt))
+    der = _Memo(functools.partial(_grip_derivatives, body, st, tgt))
     res = scipy.optimize.minimize(
-        lambda x: float(get(x)[0][0]),
+        lambda x: float(val(x)[0]),
         x0,
-        jac=lambda x: dif(get(x)[0]),
+        jac=lambda x: der(x)[0],
         method="SLSQP",
         constraints=[
-            {"type": "eq", "fun": lambda x: get(x)[2][0], "jac": lambda x: dif(get(x)[2])},
-            {"type": "ineq", "fun": lambda x: get(x)[1][0], "jac": lambda x: dif(get(x)[1])},
+            {"type": "eq", "fun": lambda x: val(x)[2], "jac": lambda x: der(x)[2]},
+            {"type": "ineq", "fun": lambda x: val(x)[1], "jac": lambda x: der(x)[1]},
         ],
         options={"maxiter": MAXITER, "ftol": 1e-12},
     )
     xr = np.asarray(res.x, dtype=float)
-    cr, mr, er = (v[0] for v in evals(xr))
+    cr, mr, er = _grip_values(body, st, tgt, xr)
     if np.all(mr >= -1e-6) and np.all(np.abs(er) <= 1e-6) and cr <= c0:
         return xr, float(cr)
     return x0, c0
+
+
+def _grip_values(
+    body: Body, st: Setting, tgt: np.ndarray, x_deg: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Step 8's criterion, constraint margins and grip error (m) of the posture x (deg)."""
+    xs = np.radians(x_deg)[None]
+    p = _static(body, xs)
+    return _criterion(p)[0], _static_margins(body, xs, st, p)[0], p.grip_m[0] - tgt
+
+
+_DEG_SEEDS = np.broadcast_to(np.eye(5) * (math.pi / 180.0), (1, 5, 5))
+
+
+def _grip_derivatives(
+    body: Body, st: Setting, tgt: np.ndarray, x_deg: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The exact derivatives of :func:`_grip_values` with respect to x (per degree)."""
+    q = ad.Dual(np.radians(x_deg)[None], _DEG_SEEDS)
+    p = _static(body, q)
+    grip: Any = p.grip_m  # a Dual, as every field of p
+    return _criterion(p).d[0], _static_margins(body, q, st, p).d[0], grip.d[0]
 
 
 class _Memo:

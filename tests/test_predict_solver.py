@@ -181,3 +181,39 @@ def test_body_at_rest_is_the_motion_with_zero_rates_bit_for_bit(
         a, b = getattr(moving, f), getattr(rest, f)
         assert a.shape == b.shape, f
         np.testing.assert_array_equal(a, b, err_msg=f)
+
+
+@given(
+    st.tuples(
+        st.floats(50, 115),
+        st.floats(45, 175),
+        st.floats(1, 115),
+        st.floats(-170, 170),
+        st.floats(-170, 170),
+    ),
+    st.sampled_from(["WE9", "WE10"]),
+)
+@settings(max_examples=20, deadline=None)
+def test_grip_target_derivatives_are_the_central_differences(
+    x: tuple[float, ...], name: str
+) -> None:
+    """Step 8's polish takes exact derivatives; they match central differences (1e-6 rad)
+    of the values it minimises and constrains."""
+    req = P.PredictRequest.from_dict(PREDICTIONS[name]["request"])
+    body = P.body_of(req)
+    setting = P._setting(req, body)
+    tgt = np.array([0.4, 0.3])
+    x0 = np.array(x)
+    exact = P._grip_derivatives(body, setting, tgt, x0)
+    h = np.degrees(1e-6)
+    for k, d_exact in enumerate(exact):
+        cols = []
+        for i in range(5):
+            e = np.zeros(5)
+            e[i] = h
+            up = P._grip_values(body, setting, tgt, x0 + e)[k]
+            down = P._grip_values(body, setting, tgt, x0 - e)[k]
+            cols.append((up - down) / (2 * h))
+        fd = np.stack(cols, axis=-1)
+        scale = max(1e-9, float(np.abs(fd).max()))
+        np.testing.assert_allclose(d_exact, fd, rtol=0, atol=1e-6 * scale)
