@@ -426,22 +426,25 @@ class Strengths:
     sources: dict[str, str]
 
     @functools.cached_property
-    def _by_direction(self) -> tuple[tuple[np.ndarray, ...], ...]:
-        out = []
+    def _by_direction(self) -> tuple[np.ndarray, ...]:
+        """(constant?, constant, c1 m g H, c2, c3), each (2, 5): the positive and the
+        negative direction of the five joints."""
+        rows = []
         for d in range(2):
             entries = [DIRECTIONS[j][d] for j in JOINTS]
             const = np.array([e in self.constant_nm for e in entries])
             par = np.array([self.anderson.get(e, (1.0, 0.0, 0.0)) for e in entries]).T
             val = np.array([self.constant_nm.get(e, 0.0) for e in entries])
-            out.append((const, val, par[0], par[1], par[2]))
-        return tuple(out)
+            rows.append((const, val, par[0], par[1], par[2]))
+        return tuple(np.stack([rows[0][i], rows[1][i]]) for i in range(5))
 
-    def joints(self, direction: int, angle_rad: Any) -> Any:
-        """The strengths (N·m, (..., 5)) of the five joints' positive (0) or negative (1)
+    def joints(self, angle_rad: Any) -> Any:
+        """The strengths (N·m, (..., 2, 5)) of the five joints' positive and negative
         direction at their angles (..., 5), an array or a :class:`dual.Dual`: a caller's
-        constant, or Anderson's curve floored smoothly, S_f ln(1 + exp(T(θ) / S_f))."""
-        const, val, scale, c2, c3 = self._by_direction[direction]
-        t = scale * ad.cos(c2 * (angle_rad - c3))
+        constant, or Anderson's curve floored smoothly, S_f ln(1 + exp(T(θ) / S_f)) (both
+        directions at once: elementwise, the same bits as one by one)."""
+        const, val, scale, c2, c3 = self._by_direction
+        t = scale * ad.cos(c2 * (angle_rad[..., None, :] - c3))
         floor = FLOOR_FRACTION * scale
         curve = floor * ad.softplus(t / floor)
         if not const.any():
@@ -656,7 +659,8 @@ def pointwise(body: Body, q: Any, qd: Any, qdd: Any) -> Point:
     st = body.strength
     ang = joint[..., :5]
     sig = ad.expit(demand / BLEND_NM)
-    strength = sig * st.joints(0, ang) + (1 - sig) * st.joints(1, ang)
+    both = st.joints(ang)
+    strength = sig * both[..., 0, :] + (1 - sig) * both[..., 1, :]
     grip = ad.stack([g_y, g_z], axis=-1)
     knee = ad.stack([k_y, k_z], axis=-1)
     return Point(demand, strength, joint, r_z, cop, grip, knee)
