@@ -2,6 +2,7 @@
 
     python -m bench.predict            # each worked example 5 times over HTTP
     python -m bench.predict --quick    # 2 times each
+    python -m bench.predict --against DIR   # and the same requests to DIR's service
 
 Each request is ``POST /v1/motions:predict`` of the worked example's request, end to end
 (the prediction, the motion's §14 analysis, the whole response read), against a service
@@ -12,14 +13,23 @@ load average, which shows in the numbers. Beside them, in process, the cost of o
 evaluation of J, R and the constraints, of the exact derivatives the solver uses
 (``Problem.linearise``) and of the central-difference batch they replace (the 2 · 5K + 1
 coefficient sets at once).
+
+``--against DIR`` starts a second service from another source tree of the project (for
+example ``git archive <commit> | tar -x -C DIR``; it runs with this interpreter where DIR
+has no ``.venv``) and sends each request to both in turn, so that both see the same load:
+a before/after comparison in one run, with the ratio of the medians.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import statistics
 import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
 
 import httpx
 import numpy as np
@@ -27,7 +37,23 @@ import numpy as np
 from ssp_core import predict as predict_mod
 from tests.worked_examples import PREDICTIONS
 
+from . import http as http_mod
 from .http import Server, log, running
+
+
+@dataclass
+class _TreeServer(Server):
+    """A :class:`Server` of another source tree of the project."""
+
+    root: Path = http_mod.ROOT
+
+    def start(self) -> None:
+        saved = http_mod.ROOT
+        http_mod.ROOT = self.root  # where Server.start runs ``python -m app``
+        try:
+            super().start()
+        finally:
+            http_mod.ROOT = saved
 
 
 def _evaluation_costs() -> tuple[float, float, float]:
@@ -53,9 +79,28 @@ def _evaluation_costs() -> tuple[float, float, float]:
     return out[0], out[1], out[2]
 
 
+@contextlib.contextmanager
+def _services(against: Path | None) -> Iterator[dict[str, httpx.Client]]:
+    """This tree's service ("this") and, with ``against``, that tree's ("against")."""
+    servers = {"this": Server(batch_processes=1, workers=1)}
+    if against is not None:
+        servers["against"] = _TreeServer(batch_processes=1, workers=1, root=against)
+    with contextlib.ExitStack() as stack:
+        for server in servers.values():
+            stack.enter_context(running(server))
+        clients = {}
+        for name, server in servers.items():
+            server.wait_ready()
+            clients[name] = stack.enter_context(httpx.Client(base_url=server.base, timeout=300.0))
+        yield clients
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument(
+        "--against", type=Path, default=None, help="another source tree to compare with"
+    )
     args = parser.parse_args(argv)
     repeats = 2 if args.quick else 5
     one, exact, batch = _evaluation_costs()
@@ -64,27 +109,35 @@ def main(argv: list[str] | None = None) -> int:
         f"{exact * 1e3:.2f} ms ({exact / one:.1f} x one), the central-difference batch of "
         f"41 sets they replace {batch * 1e3:.2f} ms ({batch / one:.1f} x one)"
     )
-    server = Server(batch_processes=1, workers=1)
-    with running(server):
-        server.wait_ready()
-        with httpx.Client(base_url=server.base, timeout=300.0) as client:
-            for name, ex in PREDICTIONS.items():
-                times = []
-                last = {}
-                for _ in range(repeats):
+    against = args.against.resolve() if args.against is not None else None
+    with _services(against) as clients:
+        for name, ex in PREDICTIONS.items():
+            times: dict[str, list[float]] = {k: [] for k in clients}
+            solver: dict[str, dict[str, object]] = {}
+            loads = []
+            for _ in range(repeats):
+                for which, client in clients.items():
                     t0 = time.perf_counter()
                     r = client.post("/v1/motions:predict", json=ex["request"])
                     body = r.read()
-                    times.append(time.perf_counter() - t0)
+                    times[which].append(time.perf_counter() - t0)
                     assert r.status_code == 200, body[:300]
-                    last = r.json()["prediction"]["solver"]
-                med, worst = statistics.median(times), max(times)
+                    solver[which] = r.json()["prediction"]["solver"]
+                    loads.append(os.getloadavg()[0])
+            load = f"load average {min(loads):.1f}-{max(loads):.1f}"
+            for which, ts in times.items():
+                med, worst = statistics.median(ts), max(ts)
                 verdict = "ok" if med <= 1.0 and worst <= 2.0 else "over target"
+                last = solver[which]
+                label = name if which == "this" else f"{name} ({against})"
                 log(
-                    f"{name}: median {med:.2f} s, max {worst:.2f} s over {repeats} "
+                    f"{label}: median {med:.2f} s, max {worst:.2f} s over {repeats} "
                     f"({last['iterations']} iterations, {last['starts']} start(s), "
-                    f"{last['chosen']}); load average {os.getloadavg()[0]:.1f}: {verdict}"
+                    f"{last['chosen']}); {load}: {verdict}"
                 )
+            if "against" in times:
+                ratio = statistics.median(times["this"]) / statistics.median(times["against"])
+                log(f"{name}: this tree's median / the other's = {ratio:.2f}")
     return 0
 
 
