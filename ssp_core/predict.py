@@ -91,6 +91,9 @@ FD_STEP_RAD = 1e-6
 VIOLATION_TOL = 1e-6
 SHORTFALL_REPORT = 1e-4
 SCALE_SIGMA = 1e-3
+# the check that a least-shortfall result short by more than SHORTFALL_REPORT is not
+# simply held there by its effort term (docs/model.md §18.7, project)
+FEASIBILITY_CHECK_MAXITER = 10
 
 # --- input models --------------------------------------------------------------------------
 
@@ -423,22 +426,25 @@ class Strengths:
     sources: dict[str, str]
 
     @functools.cached_property
-    def _by_direction(self) -> tuple[tuple[np.ndarray, ...], ...]:
-        out = []
+    def _by_direction(self) -> tuple[np.ndarray, ...]:
+        """(constant?, constant, c1 m g H, c2, c3), each (2, 5): the positive and the
+        negative direction of the five joints."""
+        rows = []
         for d in range(2):
             entries = [DIRECTIONS[j][d] for j in JOINTS]
             const = np.array([e in self.constant_nm for e in entries])
             par = np.array([self.anderson.get(e, (1.0, 0.0, 0.0)) for e in entries]).T
             val = np.array([self.constant_nm.get(e, 0.0) for e in entries])
-            out.append((const, val, par[0], par[1], par[2]))
-        return tuple(out)
+            rows.append((const, val, par[0], par[1], par[2]))
+        return tuple(np.stack([rows[0][i], rows[1][i]]) for i in range(5))
 
-    def joints(self, direction: int, angle_rad: Any) -> Any:
-        """The strengths (N·m, (..., 5)) of the five joints' positive (0) or negative (1)
+    def joints(self, angle_rad: Any) -> Any:
+        """The strengths (N·m, (..., 2, 5)) of the five joints' positive and negative
         direction at their angles (..., 5), an array or a :class:`dual.Dual`: a caller's
-        constant, or Anderson's curve floored smoothly, S_f ln(1 + exp(T(θ) / S_f))."""
-        const, val, scale, c2, c3 = self._by_direction[direction]
-        t = scale * ad.cos(c2 * (angle_rad - c3))
+        constant, or Anderson's curve floored smoothly, S_f ln(1 + exp(T(θ) / S_f)) (both
+        directions at once: elementwise, the same bits as one by one)."""
+        const, val, scale, c2, c3 = self._by_direction
+        t = scale * ad.cos(c2 * (angle_rad[..., None, :] - c3))
         floor = FLOOR_FRACTION * scale
         curve = floor * ad.softplus(t / floor)
         if not const.any():
@@ -534,6 +540,8 @@ def _rho_terms(f: Any, fd: Any, fdd: Any) -> tuple[Any, ...]:
     if isinstance(f, ad.Dual):
         rho = ad.Dual(rho, f.d * (-k * g1)[..., None])
         g1 = ad.Dual(g1, f.d * (-g2)[..., None])
+    if fd is None:  # at rest: ψ only
+        return 0.5 * math.pi - rho, None, None
     rho_d = -k * g1 * fd
     rho_dd = k * (g2 * fd**2 - g1 * fdd)
     return 0.5 * math.pi - rho, -rho_d, -rho_dd
@@ -552,51 +560,72 @@ _DEMAND_SIGN = np.array([-1.0, 1.0, -1.0, -1.0, -1.0])
 
 def pointwise(body: Body, q: Any, qd: Any, qdd: Any) -> Point:
     """Step 3-4 at every point: q, q̇, q̈ of shape (..., 5) in rad, rad/s, rad/s² (arrays,
-    or :class:`dual.Dual` s: then every field is a Dual with its exact derivatives)."""
-    psi, psid, psidd = _rho_terms(q[..., 2], qd[..., 2], qdd[..., 2])
+    or :class:`dual.Dual` s: then every field is a Dual with its exact derivatives).
+
+    q̇ = q̈ = None is the body at rest (step 8): the terms that vanish there (the
+    accelerations, the inertial forces and moments) are left out, which gives the values
+    of q̇ = q̈ = 0 bit for bit (those terms only add zeros)."""
+    if qd is None:
+        psi = _rho_terms(q[..., 2], None, None)[0]
+    else:
+        psi, psid, psidd = _rho_terms(q[..., 2], qd[..., 2], qdd[..., 2])
     # link angles v0..v5: lower leg, upper leg, trunk axis, pelvis, upper arm, forearm
     th = ad.stack([q[..., 0], q[..., 1], q[..., 2], psi, q[..., 3], q[..., 4]], axis=-1)
-    thd = ad.stack([qd[..., 0], qd[..., 1], qd[..., 2], psid, qd[..., 3], qd[..., 4]], axis=-1)
-    thdd = ad.stack(
-        [qdd[..., 0], qdd[..., 1], qdd[..., 2], psidd, qdd[..., 3], qdd[..., 4]], axis=-1
-    )
     c, s = ad.cos(th), ad.sin(th)
     L = body.lengths_m
     vy, vz = L * c, L * s
-    ay = L * (-thdd * s - thd**2 * c)
-    az = L * (thdd * c - thd**2 * s)
     A = body.ankle_m
-    # centres of mass (load, forearms, upper arms, trunk, pelvis, upper legs, lower legs)
-    # and the joints, and their accelerations (the ankles are fixed): the four
-    # coordinates' sums at once (elementwise, the same bits as one by one)
-    lead = (4,) + (1,) * (np.ndim(ad.value(vy)) - 1)
-    origin = np.array([A[0], A[1], 0.0, 0.0]).reshape(lead)
-    sums, joints4 = _places(ad.stack_first([vy, vz, ay, az]), origin)
-    ry, rz, aiy, aiz = sums[0], sums[1], sums[2], sums[3]
+    m = body.masses_kg
+    c_fy: Any = None
+    if qd is None:
+        lead = (2,) + (1,) * (np.ndim(ad.value(vy)) - 1)
+        sums, joints4 = _places(ad.stack_first([vy, vz]), np.array([A[0], A[1]]).reshape(lead))
+        ry = sums[0]
+        fz = np.broadcast_to(m[:7] * -G, np.shape(ad.value(ry)))
+        own = ry * fz
+    else:
+        thd = ad.stack([qd[..., 0], qd[..., 1], qd[..., 2], psid, qd[..., 3], qd[..., 4]], -1)
+        thdd = ad.stack(
+            [qdd[..., 0], qdd[..., 1], qdd[..., 2], psidd, qdd[..., 3], qdd[..., 4]], axis=-1
+        )
+        ay = L * (-thdd * s - thd**2 * c)
+        az = L * (thdd * c - thd**2 * s)
+        # centres of mass (load, forearms, upper arms, trunk, pelvis, upper legs, lower
+        # legs) and the joints, and their accelerations (the ankles are fixed): the four
+        # coordinates' sums at once (elementwise, the same bits as one by one)
+        lead = (4,) + (1,) * (np.ndim(ad.value(vy)) - 1)
+        origin = np.array([A[0], A[1], 0.0, 0.0]).reshape(lead)
+        sums, joints4 = _places(ad.stack_first([vy, vz, ay, az]), origin)
+        ry, rz, aiy, aiz = sums[0], sums[1], sums[2], sums[3]
+        fy = -m[:7] * aiy
+        fz = m[:7] * (-G - aiz)
+        # inertial moments of the rotating segments (forearm, upper arm, trunk, upper leg,
+        # lower leg)
+        trunk_len = ad.hypot(vy[..., 2] - vy[..., 3], vz[..., 2] - vz[..., 3])
+        seg_len = ad.stack(
+            [
+                L[5] + 0 * trunk_len,
+                L[4] + 0 * trunk_len,
+                trunk_len,
+                L[1] + 0 * trunk_len,
+                L[0] + 0 * trunk_len,
+            ],
+            axis=-1,
+        )
+        rot_acc = ad.stack(
+            [qdd[..., 4], qdd[..., 3], qdd[..., 2], qdd[..., 1], qdd[..., 0]], axis=-1
+        )
+        tau = -m[[1, 2, 3, 5, 6]] * (body.gyration * seg_len) ** 2 * rot_acc
+        none = 0.0 * fy[..., 0]  # the load and the pelvis have no inertial moment
+        tau_b = ad.stack(
+            [none, tau[..., 0], tau[..., 1], tau[..., 2], none, tau[..., 3], tau[..., 4]]
+        )
+        own = ry * fz - rz * fy + tau_b
+        c_fy = ad.cumsum(fy)
+    # cumulative sums over the bodies from the load outward
+    c_own, c_fz = ad.cumsum(own), ad.cumsum(fz)
     joints_y = tuple(j[0] for j in joints4)
     joints_z = tuple(j[1] for j in joints4)
-    m = body.masses_kg
-    fy = -m[:7] * aiy
-    fz = m[:7] * (-G - aiz)
-    # inertial moments of the rotating segments (forearm, upper arm, trunk, upper leg, lower leg)
-    trunk_len = ad.hypot(vy[..., 2] - vy[..., 3], vz[..., 2] - vz[..., 3])
-    seg_len = ad.stack(
-        [
-            L[5] + 0 * trunk_len,
-            L[4] + 0 * trunk_len,
-            trunk_len,
-            L[1] + 0 * trunk_len,
-            L[0] + 0 * trunk_len,
-        ],
-        axis=-1,
-    )
-    rot_acc = ad.stack([qdd[..., 4], qdd[..., 3], qdd[..., 2], qdd[..., 1], qdd[..., 0]], axis=-1)
-    tau = -m[[1, 2, 3, 5, 6]] * (body.gyration * seg_len) ** 2 * rot_acc
-    none = 0.0 * fy[..., 0]  # the load and the pelvis have no inertial moment
-    tau_b = ad.stack([none, tau[..., 0], tau[..., 1], tau[..., 2], none, tau[..., 3], tau[..., 4]])
-    # cumulative sums over the bodies from the load outward
-    own = ry * fz - rz * fy + tau_b
-    c_own, c_fy, c_fz = ad.cumsum(own), ad.cumsum(fy), ad.cumsum(fz)
 
     # the five joints' moments at once: about the ankle, knee, hip centre, shoulder centre
     # and elbow, of the bodies beyond each (the first 7, 6, 5, 3 and 2 of the sums)
@@ -604,7 +633,9 @@ def pointwise(body: Body, q: Any, qd: Any, qdd: Any) -> Point:
     p_y = ad.stack([A[0] + 0.0 * e_y, k_y, h_y, s_y, e_y])
     p_z = ad.stack([A[1] + 0.0 * e_z, k_z, h_z, s_z, e_z])
     beyond = [6, 5, 4, 2, 1]
-    moment = c_own[..., beyond] - p_y * c_fz[..., beyond] + p_z * c_fy[..., beyond]
+    moment = c_own[..., beyond] - p_y * c_fz[..., beyond]
+    if c_fy is not None:
+        moment = moment + p_z * c_fy[..., beyond]
     demand = 0.5 * (_DEMAND_SIGN * moment)
     # ground: the feet at rest at their rectangle's centre, on the floor
     foot_y = _MID * body.stature_m
@@ -628,7 +659,8 @@ def pointwise(body: Body, q: Any, qd: Any, qdd: Any) -> Point:
     st = body.strength
     ang = joint[..., :5]
     sig = ad.expit(demand / BLEND_NM)
-    strength = sig * st.joints(0, ang) + (1 - sig) * st.joints(1, ang)
+    both = st.joints(ang)
+    strength = sig * both[..., 0, :] + (1 - sig) * both[..., 1, :]
     grip = ad.stack([g_y, g_z], axis=-1)
     knee = ad.stack([k_y, k_z], axis=-1)
     return Point(demand, strength, joint, r_z, cop, grip, knee)
@@ -982,26 +1014,33 @@ def _scaling(prob: Problem, c_start: np.ndarray, weight: float) -> np.ndarray:
 
 
 def _least_shortfall(
-    prob: Problem, P: np.ndarray, z0: tuple[float, float]
+    prob: Problem,
+    P: np.ndarray,
+    z0: tuple[float, float],
+    c_start: np.ndarray | None = None,
+    effort: float = 1e-3,
+    maxiter: int = MAXITER,
 ) -> tuple[np.ndarray, bool, int]:
-    """Step 7b (i): minimise σ_b/0.001 + σ_g/0.001 + 1e-3 (J + R₁) from c = 0."""
+    """Step 7b (i): minimise σ_b/0.001 + σ_g/0.001 + 1e-3 (J + R₁) from c = 0; with
+    ``effort`` 0 from ``c_start`` (c = c_start + P y), the shortfalls alone."""
     lam1 = max(prob.st.smoothness_weight, 1e-2)
     ex = _Exact(prob)
     n = prob.n_var
     has_bal = prob.st.balance is not None
 
     def split(x: np.ndarray) -> tuple[np.ndarray, float, float]:
-        return _mm(P, x[:n]), x[n], x[n + 1]
+        c = _mm(P, x[:n]) if c_start is None else c_start + _mm(P, x[:n])
+        return c, x[n], x[n + 1]
 
     def fun(x: np.ndarray) -> float:
         c, zb, zg = split(x)
         ev = ex.value(c)
-        return float(zb + zg + 1e-3 * (ev.objective[0] + lam1 * ev.smooth_unit[0]))
+        return float(zb + zg + effort * (ev.objective[0] + lam1 * ev.smooth_unit[0]))
 
     def jac(x: np.ndarray) -> np.ndarray:
         c, _, _ = split(x)
         dv = ex.derivatives(c)
-        g = 1e-3 * _mm(dv.objective + lam1 * dv.smooth_unit, P)
+        g = effort * _mm(dv.objective + lam1 * dv.smooth_unit, P)
         return np.concatenate([g, [1.0, 1.0]])
 
     def cons(x: np.ndarray) -> np.ndarray:
@@ -1032,10 +1071,22 @@ def _least_shortfall(
         jac=jac,
         method="SLSQP",
         constraints=[{"type": "ineq", "fun": cons, "jac": cons_jac}],
-        options={"maxiter": MAXITER, "ftol": FTOL},
+        options={"maxiter": maxiter, "ftol": FTOL},
     )
     c, _, _ = split(res.x)
     return c, res.status == 0, int(res.nit)
+
+
+def _stage_one(prob: Problem, base: Candidate) -> tuple[Candidate, int]:
+    """Step 7b (i) from c = 0, σ = the baseline's shortfalls + 0.001: its result (its
+    ``success`` SLSQP's) and iterations."""
+    P0 = _scaling(prob, np.zeros(prob.n_var), max(prob.st.smoothness_weight, 1e-2))
+    z0 = (
+        (base.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
+        (base.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
+    )
+    c_i, ok_i, it_i = _least_shortfall(prob, P0, z0)
+    return _candidate(prob, c_i, ok_i), it_i
 
 
 @dataclass
@@ -1052,30 +1103,65 @@ def _ok(cand: Candidate) -> bool:
 
 
 def solve(prob: Problem) -> Solution:
-    """Step 7: the first start, the second when the first does not succeed, the answer."""
+    """Step 7: the first start, the second when the first does not succeed, the answer.
+
+    The first start runs in scaled variables like the second's, c = P y from y = 0 with
+    P = (H + μ I)^(-1/2) at c = 0 and the problem's weight λ (docs/model.md §18.7). When
+    the baseline is short of balance or ground reaction, step 7b (i)'s least shortfall
+    runs first. The first start, which succeeds only with the shortfalls within 1e-6, is
+    left out where (i) converged short by more than the reporting tolerance (1e-4) and
+    a short run from its result on the shortfalls alone (no effort term) does not bring
+    them within 1e-6 either. Otherwise the runs and their results are step 7's: (i) is
+    the same computation whichever comes first."""
     n = prob.n_var
     zero = np.zeros(n)
+    lam = prob.st.smoothness_weight
     base = _candidate(prob, zero, False)
-    c1, ok1, it1 = _run_p(prob, zero, None, 0.0, 0.0)
-    first = _candidate(prob, c1, ok1)
-    iterations, starts = it1, 1
-    first_ok = _ok(first) and first.shortfall_b + first.shortfall_g <= VIOLATION_TOL
-    cands: list[tuple[str, Candidate]] = [("first_start", first)]
+    iterations, starts = 0, 0
+    cands: list[tuple[str, Candidate]] = []
+    least: tuple[Candidate, int] | None = None
+    P1: np.ndarray | None = None  # the second start's scaling at (i)'s result
+    hopeless = False
+    if base.shortfall_b + base.shortfall_g > VIOLATION_TOL:
+        least = _stage_one(prob, base)
+        mid, it_i, ok_i = least[0], least[1], least[0].success
+        iterations += it_i
+        if ok_i and max(mid.shortfall_b, mid.shortfall_g) > SHORTFALL_REPORT:
+            P1 = _scaling(prob, mid.c.ravel(), lam)
+            z0 = (
+                (mid.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
+                (mid.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
+            )
+            c_f, _, it_f = _least_shortfall(
+                prob, P1, z0, mid.c.ravel(), effort=0.0, maxiter=FEASIBILITY_CHECK_MAXITER
+            )
+            iterations += it_f
+            check = _candidate(prob, c_f, False)
+            hopeless = check.shortfall_b + check.shortfall_g > VIOLATION_TOL
+    first_ok = False
+    if not hopeless:
+        # in the second start's scaled variables at c = 0 with the problem's own weight:
+        # the same problem, better conditioned (WE10's first start took 128 iterations in
+        # c, 46 so)
+        P_first = _scaling(prob, zero, lam)
+        c1, ok1, it1 = _run_p(prob, zero, P_first, 0.0, 0.0)
+        first = _candidate(prob, c1, ok1)
+        iterations += it1
+        starts += 1
+        first_ok = _ok(first) and first.shortfall_b + first.shortfall_g <= VIOLATION_TOL
+        cands.append(("first_start", first))
     if not first_ok:
-        starts = 2
-        lam = prob.st.smoothness_weight
-        P0 = _scaling(prob, zero, max(lam, 1e-2))
-        z0 = (
-            (base.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
-            (base.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
-        )
-        c_i, _, it_i = _least_shortfall(prob, P0, z0)
-        mid = _candidate(prob, c_i, False)
+        starts += 1
+        if least is None:
+            least = _stage_one(prob, base)
+            iterations += least[1]
+        mid = least[0]
         sb = mid.shortfall_b + SHORTFALL_REPORT if mid.shortfall_b > VIOLATION_TOL else 0.0
         sg = mid.shortfall_g + SHORTFALL_REPORT if mid.shortfall_g > VIOLATION_TOL else 0.0
-        P1 = _scaling(prob, c_i.ravel(), lam)
-        c2, ok2, it2 = _run_p(prob, c_i.ravel(), P1, sb, sg)
-        iterations += it_i + it2
+        if P1 is None:
+            P1 = _scaling(prob, mid.c.ravel(), lam)
+        c2, ok2, it2 = _run_p(prob, mid.c.ravel(), P1, sb, sg)
+        iterations += it2
         cands.append(("second_start", _candidate(prob, c2, ok2)))
     base.success = first_ok
     cands.append(("baseline", base))
@@ -1096,9 +1182,8 @@ def solve(prob: Problem) -> Solution:
 # --- 8. posture from a grip target ---------------------------------------------------------
 
 
-def _static(body: Body, q: np.ndarray) -> Point:
-    z = np.zeros_like(q)
-    return pointwise(body, q, z, z)
+def _static(body: Body, q: Any) -> Point:
+    return pointwise(body, q, None, None)
 
 
 def _grid_axis(key: str) -> np.ndarray:
@@ -1106,19 +1191,20 @@ def _grid_axis(key: str) -> np.ndarray:
     return lo + step * np.arange(round((hi - lo) / step) + 1)
 
 
-def _static_margins(body: Body, q: np.ndarray, st: Setting, pt: Point) -> np.ndarray:
-    """Step 8's constraints of static postures q (rad): ranges (rad), balance (m), box (m)."""
+def _static_margins(body: Body, q: Any, st: Setting, pt: Point) -> Any:
+    """Step 8's constraints of static postures q (rad): ranges (rad), balance (m), box (m)
+    (arrays, or Duals when ``pt``'s fields are)."""
     jr = pt.joint_rad
     parts = [jr - RANGES_RAD[:, 0], RANGES_RAD[:, 1] - jr]
     if st.balance is not None:
         lo, hi = st.balance
-        parts.append(np.stack([pt.cop_y_m - lo, hi - pt.cop_y_m], axis=-1))
+        parts.append(ad.stack([pt.cop_y_m - lo, hi - pt.cop_y_m], axis=-1))
     parts.append(box_margins(pt.grip_m, pt.knee_m, st))
-    return np.concatenate(parts, axis=-1)
+    return ad.concatenate(parts)
 
 
-def _criterion(pt: Point) -> np.ndarray:
-    return np.sum((pt.demand_nm / pt.strength_nm) ** 2, axis=-1)
+def _criterion(pt: Point) -> Any:
+    return ad.sum_last((pt.demand_nm / pt.strength_nm) ** 2)
 
 
 def posture_from_grip(
@@ -1169,36 +1255,52 @@ def _polish(
     body: Body, st: Setting, tgt: np.ndarray, x0: np.ndarray, c0: float
 ) -> tuple[np.ndarray, float]:
     """Step 8 (iii): SLSQP from a grid posture (degrees), the grip held at ``tgt``; the
-    grid posture itself when the polish breaks a constraint or raises the criterion."""
-    step_deg = math.degrees(FD_STEP_RAD)
+    grid posture itself when the polish breaks a constraint or raises the criterion.
 
-    def evals(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        eye = np.eye(x.size) * step_deg
-        xs = np.radians(np.concatenate([x[None], x + eye, x - eye]))
-        p = _static(body, xs)
-        return _criterion(p), _static_margins(body, xs, st, p), p.grip_m - tgt
+    The derivatives are exact (:mod:`dual`, the five angles seeded; the values with them
+    are the plain evaluation's bit for bit) and computed only where SLSQP asks for them,
+    the values alone at the line search's trial points (docs/model.md §18.8)."""
 
-    get = _Memo(evals)
-
-    def dif(v: np.ndarray) -> np.ndarray:
-        return np.moveaxis((v[1:6] - v[6:]) / (2 * step_deg), 0, -1)
-
+    val = _Memo(functools.partial(_grip_values, body, st, tgt))
+    der = _Memo(functools.partial(_grip_derivatives, body, st, tgt))
     res = scipy.optimize.minimize(
-        lambda x: float(get(x)[0][0]),
+        lambda x: float(val(x)[0]),
         x0,
-        jac=lambda x: dif(get(x)[0]),
+        jac=lambda x: der(x)[0],
         method="SLSQP",
         constraints=[
-            {"type": "eq", "fun": lambda x: get(x)[2][0], "jac": lambda x: dif(get(x)[2])},
-            {"type": "ineq", "fun": lambda x: get(x)[1][0], "jac": lambda x: dif(get(x)[1])},
+            {"type": "eq", "fun": lambda x: val(x)[2], "jac": lambda x: der(x)[2]},
+            {"type": "ineq", "fun": lambda x: val(x)[1], "jac": lambda x: der(x)[1]},
         ],
         options={"maxiter": MAXITER, "ftol": 1e-12},
     )
     xr = np.asarray(res.x, dtype=float)
-    cr, mr, er = (v[0] for v in evals(xr))
+    cr, mr, er = _grip_values(body, st, tgt, xr)
     if np.all(mr >= -1e-6) and np.all(np.abs(er) <= 1e-6) and cr <= c0:
         return xr, float(cr)
     return x0, c0
+
+
+def _grip_values(
+    body: Body, st: Setting, tgt: np.ndarray, x_deg: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Step 8's criterion, constraint margins and grip error (m) of the posture x (deg)."""
+    xs = np.radians(x_deg)[None]
+    p = _static(body, xs)
+    return _criterion(p)[0], _static_margins(body, xs, st, p)[0], p.grip_m[0] - tgt
+
+
+_DEG_SEEDS = np.broadcast_to(np.eye(5) * (math.pi / 180.0), (1, 5, 5))
+
+
+def _grip_derivatives(
+    body: Body, st: Setting, tgt: np.ndarray, x_deg: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The exact derivatives of :func:`_grip_values` with respect to x (per degree)."""
+    q = ad.Dual(np.radians(x_deg)[None], _DEG_SEEDS)
+    p = _static(body, q)
+    grip: Any = p.grip_m  # a Dual, as every field of p
+    return _criterion(p).d[0], _static_margins(body, q, st, p).d[0], grip.d[0]
 
 
 class _Memo:
