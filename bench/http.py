@@ -64,8 +64,8 @@ FIELDS = "low_back.l5s1.compression_n,balance.status"
 MIB = 1024 * 1024
 
 
-def log(msg: str) -> None:
-    print(f"[bench.http] {msg}", file=sys.stderr, flush=True)
+def log(msg: str, prefix: str = "bench.http") -> None:
+    print(f"[{prefix}] {msg}", file=sys.stderr, flush=True)
 
 
 class CpuWatch:

@@ -38,7 +38,12 @@ from ssp_core import predict as predict_mod
 from tests.worked_examples import PREDICTIONS
 
 from . import http as http_mod
-from .http import Server, log, running
+from .http import Server, running
+from .http import log as _http_log
+
+
+def log(msg: str) -> None:
+    _http_log(msg, "bench.predict")
 
 
 @dataclass
