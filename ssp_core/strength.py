@@ -188,6 +188,13 @@ def elbow_axes(
     upper arm, or, for an upper arm within 5.7 deg of the line of l (that vector shorter
     than 0.1), +a (right) / -a (left) made perpendicular to it. The first fallback is
     continuous in the arm's direction."""
+    # included angle between elbow -> shoulder (-u_upper) and elbow -> grip (u_fore)
+    cos_included = -_dot(upper_arm, forearm)
+    hinge = (cos_included < _HINGE_COS[0]) & (cos_included > _HINGE_COS[1])
+    if hinge.all():  # every elbow bent (the usual case): no fallback to compute
+        n = cross(upper_arm, forearm)  # |n| = sin(included) >= sin(10 deg)
+        n /= norm(n)[..., None]
+        return n
     fallback, length = _perpendicular(lateral[:, None], upper_arm)
     along_l = length < K.ELBOW_FALLBACK_MIN_LENGTH
     if along_l.any():  # an arm held out along the shoulder line: rare
@@ -195,9 +202,6 @@ def elbow_axes(
         fallback = np.where(along_l[..., None], alt, fallback)
         length = np.where(along_l, alt_length, length)
     fallback /= length[..., None]
-    # included angle between elbow -> shoulder (-u_upper) and elbow -> grip (u_fore)
-    cos_included = -_dot(upper_arm, forearm)
-    hinge = (cos_included < _HINGE_COS[0]) & (cos_included > _HINGE_COS[1])
     if not hinge.any():
         return fallback
     n = cross(upper_arm, forearm)  # |n| = sin(included) >= sin(10 deg) where it is used
