@@ -108,9 +108,9 @@ _WORKER_ENVIRON = {
 
 def _start_worker_server() -> None:
     """The server local Dask workers fork from (scale.start_worker_server), started
-    before this process imports the core (1.5 s), so that the two imports overlap. The
+    before this process imports anything of the core (1.5 s; :func:`main` calls this
+    first), so that the server's import and this process's run side by side. The
     environment stays set here too: this process computes nothing with BLAS."""
-    import os
     from multiprocessing import forkserver
 
     os.environ.update(_WORKER_ENVIRON)
@@ -118,9 +118,12 @@ def _start_worker_server() -> None:
     forkserver.ensure_running()
 
 
+def _may_use_local_workers(args: argparse.Namespace) -> bool:
+    """Whether ``ssp batch`` may start a LocalCluster (it does for a large input)."""
+    return args.command == "batch" and not args.in_process and args.scheduler is None
+
+
 def cmd_batch(args: argparse.Namespace) -> int:
-    if not args.in_process and args.scheduler is None:
-        _start_worker_server()
     from ssp_core.interop import scale, tables
 
     try:
@@ -143,9 +146,12 @@ def cmd_batch(args: argparse.Namespace) -> int:
             done = scale.run_local(args.input, args.output, units=args.units,
                                    partition=args.partition, progress=show)  # fmt: skip
         else:
+            # where the tasks are, read while the workers' server imports the core
+            lay = scale.layout(args.input, args.partition)
             with scale.client(args.workers, args.scheduler) as c:
                 done = scale.run_dask(args.input, args.output, c, units=args.units,
-                                      partition=args.partition, progress=show)  # fmt: skip
+                                      partition=args.partition, progress=show,
+                                      lay=lay)  # fmt: skip
     except ValueError as exc:  # a line or row that is not a task file's
         raise UserError(f"{args.input}: {exc}") from None
     if not args.quiet or done.analysed == 0:
@@ -395,9 +401,11 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    if _may_use_local_workers(args):  # before the first import of ssp_core, below
+        _start_worker_server()
     from ssp_core.extras import MissingExtra
 
-    args = parser().parse_args(argv)
     try:
         code: int = args.run(args)
     except MissingExtra as exc:  # an optional part that is not installed: name its extra

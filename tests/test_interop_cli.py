@@ -15,6 +15,7 @@ import pytest
 import ssp_core
 from app import cli
 from ssp_core import landmarks as lm
+from ssp_core.errors import FormatError
 from ssp_core.interop import frames, scale, tables, threedsspp
 
 from .test_interop_3dsspp import FILE
@@ -85,27 +86,76 @@ def test_batch_in_process_round_trips_every_format(tmp_path: Path) -> None:
         np.testing.assert_allclose(got, expected["l5s1_compression_n"], rtol=1e-15)
 
 
-def test_dask_equals_in_process(tmp_path: Path) -> None:
+def test_dask_writes_the_same_bytes_as_in_process(tmp_path: Path) -> None:
+    """Every input kind to every output kind, on two workers and in process: the same
+    file byte for byte (the error row in its slot), whatever the partitions."""
     tasks = _tasks()
     tables.write_tasks(tmp_path / "in.parquet", tasks, row_group_size=10)
-    scale.run_local(tmp_path / "in.parquet", tmp_path / "local.parquet")
+    tables.write_tasks(tmp_path / "in.csv", tasks)
+    tables.write_tasks(tmp_path / "in.jsonl", tasks)
+    outs = ("parquet", "csv", "jsonl")
+    for ext in outs:
+        scale.run_local(tmp_path / "in.parquet", tmp_path / f"local.{ext}", partition=9)
     with scale.client(2, processes=False) as c:
         assert len(c.scheduler_info()["workers"]) == 2
-        n, failed = scale.run_dask(tmp_path / "in.parquet", tmp_path / "dask.parquet", c)
-        scale.run_dask(tmp_path / "in.parquet", tmp_path / "dask.jsonl", c, partition=9)
-    assert n == len(tasks) and failed == 1  # the task without a posture
-    a, b = pq.read_table(tmp_path / "local.parquet"), pq.read_table(tmp_path / "dask.parquet")
-    assert a.column_names == b.column_names and a.num_rows == b.num_rows == len(tasks)
-    for name in a.column_names:
-        x, y = a.column(name).to_pylist(), b.column(name).to_pylist()
-        if a.schema.field(name).type == pa.float64():
-            np.testing.assert_allclose(
-                np.array(x, float), np.array(y, float), rtol=1e-12, atol=1e-12
-            )
-        else:
-            assert x == y, name
-    lines = (tmp_path / "dask.jsonl").read_text().splitlines()
-    assert [json.loads(s)["index"] for s in lines] == list(range(len(tasks)))
+        for src in ("parquet", "csv", "jsonl"):
+            for ext in outs:
+                out = tmp_path / f"dask-{src}.{ext}"
+                n, failed = scale.run_dask(tmp_path / f"in.{src}", out, c, partition=9)
+                assert (n, failed) == (len(tasks), 1), (src, ext)  # the task without a posture
+                assert out.read_bytes() == (tmp_path / f"local.{ext}").read_bytes(), (src, ext)
+    assert not list(tmp_path.glob("*.parts"))  # the parts are gone
+    t = pq.read_table(tmp_path / "dask-csv.parquet")
+    assert t.column("index").to_pylist() == list(range(len(tasks)))
+    assert t.column("error").to_pylist()[5] != ""
+    assert [g.num_rows for g in (pq.ParquetFile(tmp_path / "dask-csv.parquet").metadata.row_group(k)
+            for k in range(5))] == [9, 9, 9, 9, 5]  # fmt: skip
+
+
+def test_the_partitions_cover_every_task_once() -> None:
+    """Partitions: in order, none across a row group, at most ``partition`` tasks, and
+    shorter towards the end."""
+    lay = scale.Layout(40_000, (5_000,) * 8, None)
+    spans = scale.spans(lay, 2, 5_000)
+    assert spans[0].first == 0 and spans[-1].stop == 40_000
+    assert all(a.stop == b.first for a, b in zip(spans, spans[1:], strict=False))
+    assert all(s.first // 5_000 == (s.stop - 1) // 5_000 == s.group for s in spans)
+    assert all(s.row == s.first - 5_000 * s.group for s in spans)
+    sizes = [s.stop - s.first for s in spans]
+    assert max(sizes) == 5_000 and sizes[-1] <= scale.GRANULE
+    assert sizes[-4:] == sorted(sizes[-4:], reverse=True)
+
+
+def test_text_files_are_cut_where_their_tasks_begin(tmp_path: Path) -> None:
+    """A text file read by byte ranges gives what reading it whole gives: a CSV cell
+    with a line end in it, blank lines, CRLF and lone CR line ends."""
+    tasks = _tasks()
+    lines = [json.dumps(t) for t in tasks]
+    jsonl = tmp_path / "t.jsonl"
+    jsonl.write_bytes(("\r\n".join(lines[:20]) + "\n\n  \n" + "\r".join(lines[20:])).encode())
+    csv_path = tmp_path / "t.csv"
+    tables.write_tasks(csv_path, tasks)
+    text = csv_path.read_text().splitlines(keepends=True)
+    text.insert(3, "\r\n")  # a blank line
+    csv_path.write_text("".join(text).replace(",male,", ',"ma\nle",', 1))
+    for path in (jsonl, csv_path):
+        whole = [t for part in tables.read_tasks(path, 1000) for t in part]
+        lay = scale.layout(path, 4)  # a mark every 4 tasks
+        assert lay.tasks == len(whole) == len(tasks)
+        got = []
+        for s in scale.spans(lay, 2, 4):
+            fieldnames = lay.text.fieldnames if lay.text else None
+            got += tables.read_text_range(path, s.byte_start, s.byte_stop, s.line, fieldnames)
+        assert got == whole, path
+
+
+def test_a_broken_line_is_named_on_dask_too(tmp_path: Path) -> None:
+    inp = tmp_path / "t.jsonl"
+    tables.write_tasks(inp, _tasks()[:30])
+    inp.write_text(inp.read_text().replace("\n", "\n{broken\n", 1) + "\n")
+    with scale.client(2, processes=False) as c, pytest.raises(FormatError, match="line 2 "):
+        scale.run_dask(inp, tmp_path / "r.csv", c, partition=4)
+    assert not list(tmp_path.glob(".*")) and not (tmp_path / "r.csv").exists()
 
 
 def _standing_points() -> np.ndarray:

@@ -1,26 +1,27 @@
 """Batches of any size: task files through the vectorised core, in process or on Dask.
 
-:func:`run` reads tasks in partitions (:func:`tables.read_tasks`), analyses each with
-:func:`tables.analyze_records` (validation, one ``analyze_batch``, flat columns) and
+:func:`run_local` reads tasks in partitions (:func:`tables.read_tasks`), analyses each
+with :func:`tables.analyze_records` (validation, one ``analyze_batch``, flat columns) and
 writes the columns (:class:`tables.ResultWriter`). Memory is bounded by the partition:
 no step holds more than a few partitions' tasks or results.
 
-On Dask (``workers`` > 0 or ``scheduler``): a LocalCluster of ``workers`` single-thread
-processes (every core by default), or the distributed scheduler at ``scheduler``.
+On Dask (:func:`run_dask`; ``workers`` > 0 or ``scheduler``): a LocalCluster of
+``workers`` single-thread processes (every core by default), or the distributed
+scheduler at ``scheduler``. This process reads only where the tasks are
+(:func:`layout`: a Parquet file's metadata, a text file's line ends) and cuts the input
+into partitions (:func:`spans`): rows of a row group, or a CSV or JSON Lines file's
+byte range. Each worker reads its partitions from the input itself and writes their
+results next to the output (``OUT.parts/part-NNNNN.*``); this process copies the parts,
+in order and as they are done, into the one output and removes them. Nothing but a
+partition's place and its row counts passes through Dask. (With a distributed
+scheduler, the input and output paths must be on storage every worker sees.) Local
+workers fork from a server that has imported the core (:func:`start_worker_server`).
 
-- Parquet in and Parquet out: each partition is a row group of the input (or a slice of
-  one, so that every worker has a few: :data:`TASKS_PER_WORKER`), read by the worker that
-  analyses it, which writes its result next to the output
-  (``OUT.parts/part-NNNNN.parquet``); the client then streams the parts, in order, into
-  the one output file and removes them. Nothing but row counts passes through the
-  client. Local workers fork from a server that has imported the core
-  (:func:`start_worker_server`). (With a distributed scheduler, the input and output
-  paths must be on storage every worker sees.)
-- Any other pair: the client reads the partitions, submits them, and writes the results
-  in order as they come back.
+Both ways write the same bytes: the same results, CSV and JSON Lines rows written the
+same way, and a Parquet output in row groups of ``partition`` rows however the tasks
+were cut (tests/test_interop_cli.py compares them).
 
-Progress is Dask's own (``distributed.progress``) on a terminal, tqdm in process; both
-write to stderr and stay quiet when ``progress`` is False.
+Progress is a tqdm bar on stderr, quiet when ``progress`` is False.
 
 The output is written to a temporary file next to it and renamed into place when every
 task is done: a run that fails leaves no partial output (and an older file of that name
@@ -39,6 +40,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..errors import FormatError
 from ..extras import require
 from . import tables
 
@@ -106,7 +108,7 @@ def run_local(
     """The whole file in this process."""
     n = failed = 0
     with atomic(out) as tmp:
-        writer = tables.ResultWriter(tmp, units)
+        writer = tables.ResultWriter(tmp, units, row_group_rows=partition)
         try:
             with _progress_bar(None, progress) as bar:
                 for records in tables.read_tasks(inp, partition):
@@ -122,44 +124,104 @@ def run_local(
 
 
 # -- on Dask ----------------------------------------------------------------------------------
-def _row_group_part(
-    inp: str, group: int, rows: tuple[int, int], offset: int, part: str, units: str
-) -> tuple[int, int]:
-    """Worker side: analyse rows ``rows`` (start, stop) of row group ``group`` of ``inp``
-    and write them to the part file ``part``; the number of its tasks and of those that
-    failed."""
-    pq = require("pyarrow.parquet", "batch")
-
-    start, stop = rows
-    table = pq.ParquetFile(inp).read_row_group(group).slice(start, stop - start)
-    records = [tables.unflatten(r) for r in table.to_pylist()]
-    cols = tables.analyze_records(records, offset, units)
-    pq.write_table(tables.to_arrow(cols), part)
-    return len(records), _failed(cols)
+#: the fewest tasks of a partition on Dask (but a row group's or the file's last), ~0.25 s
+#: of a worker's time; also the step of a text file's scan
+GRANULE = 250
 
 
-# Tasks per worker at least: a file of one row group per worker would leave one worker
-# idle while the other finishes its last (one slow partition on a shared machine), so
-# row groups are cut into slices until every worker has a few.
-TASKS_PER_WORKER = 4
+class Layout(NamedTuple):
+    """Where an input's tasks are, read without parsing them: a Parquet file's row group
+    sizes (its metadata) or a text file's :class:`tables.TextLayout` (one pass over its
+    lines)."""
+
+    tasks: int
+    groups: tuple[int, ...]
+    text: tables.TextLayout | None
 
 
-def _slices(sizes: Sequence[int], workers: int) -> list[tuple[int, int, int, int]]:
-    """(row group, start, stop, offset) of each task: every row group cut into equal
-    slices, enough for TASKS_PER_WORKER tasks per worker in all."""
-    per_group = -(-TASKS_PER_WORKER * workers // max(1, len(sizes)))
-    out, offset = [], 0
-    for g, n in enumerate(sizes):
-        step = max(1, -(-n // per_group))
-        for start in range(0, n, step):
-            stop = min(n, start + step)
-            out.append((g, start, stop, offset + start))
-        offset += n
+def layout(inp: str | Path, partition: int = PARTITION) -> Layout:
+    """The :class:`Layout` of the task file ``inp``."""
+    if tables.kind(inp) == "parquet":
+        pq = require("pyarrow.parquet", "batch")
+
+        meta = pq.ParquetFile(inp).metadata
+        groups = tuple(meta.row_group(g).num_rows for g in range(meta.num_row_groups))
+        return Layout(sum(groups), groups, None)
+    text = tables.scan_text(inp, min(GRANULE, max(1, partition)))
+    return Layout(text.tasks, (text.tasks,), text)
+
+
+class Span(NamedTuple):
+    """The tasks ``first`` to ``stop`` of an input, one worker's partition: rows ``row``
+    on of row group ``group`` (Parquet), or bytes ``byte_start`` to ``byte_stop`` whose
+    first line is line ``line`` (text)."""
+
+    first: int
+    stop: int
+    group: int = -1
+    row: int = 0
+    byte_start: int = 0
+    byte_stop: int = 0
+    line: int = 1
+
+
+def spans(lay: Layout, workers: int, partition: int = PARTITION) -> list[Span]:
+    """The input cut into partitions for ``workers`` workers, which take them in order:
+    at most ``partition`` tasks, none across a row group, and shorter towards the end
+    (a ``2 * workers``-th of what is left, at least :data:`GRANULE`), so that the last
+    ones end close together and no worker waits long for another."""
+    step = lay.text.step if lay.text is not None else 1
+    out: list[Span] = []
+    first = 0
+    for g, size in enumerate(lay.groups):
+        end = first + size
+        start = first
+        while first < end:
+            n = min(partition, max(GRANULE, -(-(lay.tasks - first) // (2 * workers))))
+            stop = min(end, first + -(-n // step) * step)
+            if lay.text is None:
+                out.append(Span(first, stop, g, first - start))
+            else:
+                a = lay.text.marks[first // step]
+                b = lay.text.marks[-(-stop // step)]
+                out.append(Span(first, stop, byte_start=a[1], byte_stop=b[1], line=a[2]))
+            first = stop
     return out
 
 
-def _records_part(records: list[dict[str, Any]], offset: int, units: str) -> dict[str, np.ndarray]:
-    return tables.analyze_records(records, offset, units)
+def _read_span(inp: str, span: Span, fieldnames: Sequence[str] | None) -> list[dict[str, Any]]:
+    if span.group >= 0:
+        pq = require("pyarrow.parquet", "batch")
+
+        group = pq.ParquetFile(inp).read_row_group(span.group)
+        rows = group.slice(span.row, span.stop - span.first).to_pylist()
+        return [tables.unflatten(r) for r in rows]
+    return tables.read_text_range(inp, span.byte_start, span.byte_stop, span.line, fieldnames)
+
+
+def _run_span(
+    inp: str, span: Span, fieldnames: Sequence[str] | None, part: str, units: str
+) -> tuple[int, int]:
+    """Worker side: analyse the tasks of ``span`` and write their results to the part
+    file ``part`` (in the output's kind; an Arrow IPC file for a Parquet output); the
+    number of its tasks and of those that failed."""
+    records = _read_span(inp, span, fieldnames)
+    if len(records) != span.stop - span.first:
+        raise FormatError(f"{inp}: changed while it was read (tasks {span.first} to {span.stop})")
+    cols = tables.analyze_records(records, span.first, units)
+    if part.endswith(".arrow"):
+        ipc = require("pyarrow.ipc", "batch")
+
+        table = tables.to_arrow(cols)
+        with ipc.new_file(part, table.schema) as w:
+            w.write_table(table)
+    else:
+        writer = tables.ResultWriter(part, units, header=False)
+        try:
+            writer.write(cols)
+        finally:
+            writer.close()
+    return len(records), _failed(cols)
 
 
 @contextlib.contextmanager
@@ -175,15 +237,27 @@ def client(workers: int | None = None, scheduler: str | None = None,
             yield c
         return
     n = workers or os.cpu_count() or 1
+    dask = require("dask", "batch")
     with (
+        dask.config.set(LOCAL_CONFIG),
         _forked_workers(processes),
         LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=":0"
+            n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None
         ) as cluster,
         Client(cluster) as c,
     ):
         c.run(_warm)  # compile the programs, while nothing waits on a partition yet
         yield c
+
+
+#: Dask's settings for a LocalCluster: no statistical profiler in the workers (it
+#: samples the running thread every 10 ms), and a worker holds one partition at a time
+#: (by default 1.1 per thread, rounded up: two, so at the end one worker could wait
+#: while the other has a partition queued behind the one it runs)
+LOCAL_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.scheduler.worker-saturation": 1.0,
+}
 
 
 # What a local worker process needs, imported once in the server the workers fork from,
@@ -247,78 +321,62 @@ def _forked_workers(processes: bool) -> Iterator[None]:
 
 
 def _warm() -> None:
+    """Worker side, before the first partition: one BLAS thread (as WORKER_ENVIRON asks
+    when the worker's server starts; this holds on a scheduler's workers too) and the
+    programs compiled."""
+    from threadpoolctl import threadpool_limits
+
     from ..analysis import warm_up
 
+    threadpool_limits(limits=1)
     warm_up()
-
-
-def _wait(c: Any, futures: list[Any], progress: bool) -> None:
-    distributed = require("distributed", "batch")
-    dask_progress, wait = distributed.progress, distributed.wait
-
-    if progress:
-        with contextlib.redirect_stdout(sys.stderr):  # its bar writes to stdout
-            dask_progress(futures)
-        print(file=sys.stderr)
-    wait(futures)
 
 
 def run_dask(
     inp: str | Path, out: str | Path, c: Any, *, units: str = "si", partition: int = PARTITION,
-    progress: bool = False,
+    progress: bool = False, lay: Layout | None = None,
 ) -> Done:  # fmt: skip
-    """The whole file on the Dask client ``c``."""
+    """The whole file on the Dask client ``c`` (``lay``: its :func:`layout`, if known).
+
+    Each worker reads its partitions (:func:`spans`) from the input itself and writes
+    their results to part files next to the output; this process copies the parts into
+    the output in order, each as soon as it and those before it are done, and removes
+    them. Nothing but a partition's place and its row counts passes through Dask."""
+    distributed = require("distributed", "batch")
+
+    lay = lay if lay is not None else layout(inp, partition)
+    todo = spans(lay, max(1, len(c.nthreads())), partition)
+    fieldnames = lay.text.fieldnames if lay.text is not None else None
+    ext = ".arrow" if tables.kind(out) == "parquet" else Path(out).suffix
+    n = failed = 0
     with atomic(out) as tmp:
-        if tables.kind(inp) == "parquet" and tables.kind(out) == "parquet":
-            return _parquet_to_parquet(str(inp), str(tmp), c, units, progress)
-        writer = tables.ResultWriter(tmp, units)
-        failed = 0
-        try:
-            futures, n = [], 0
-            for records in tables.read_tasks(inp, partition):
-                futures.append(c.submit(_records_part, records, n, units, pure=False))
-                n += len(records)
-            _wait(c, futures, progress)
-            for f in futures:
-                cols = f.result()
-                writer.write(cols)
-                failed += _failed(cols)
-                f.release()
-        finally:
-            writer.close()
-        return Done(n, failed)
-
-
-def _parquet_to_parquet(inp: str, out: str, c: Any, units: str, progress: bool) -> Done:
-    pq = require("pyarrow.parquet", "batch")
-
-    meta = pq.ParquetFile(inp).metadata
-    sizes = [meta.row_group(g).num_rows for g in range(meta.num_row_groups)]
-    slices = _slices(sizes, max(1, len(c.nthreads())))
-    parts = out + ".parts"
-    shutil.rmtree(parts, ignore_errors=True)
-    os.makedirs(parts)
-    names = [os.path.join(parts, f"part-{k:05d}.parquet") for k in range(len(slices))]
-    try:
-        futures = [
-            c.submit(_row_group_part, inp, g, (a, b), offset, name, units, pure=False)
-            for (g, a, b, offset), name in zip(slices, names, strict=True)
-        ]
-        _wait(c, futures, progress)
-        counts = [f.result() for f in futures]
-        writer: Any = None
-        try:
-            for name in names:
-                table = pq.read_table(name)
-                if writer is None:
-                    writer = pq.ParquetWriter(out, table.schema)
-                writer.write_table(table)
-        finally:
-            if writer is not None:
-                writer.close()
-    finally:
+        parts = Path(f"{tmp}.parts")
         shutil.rmtree(parts, ignore_errors=True)
-    return Done(sum(k for k, _ in counts), sum(e for _, e in counts))
+        parts.mkdir()
+        names = [str(parts / f"part-{k:05d}{ext}") for k in range(len(todo))]
+        try:
+            futures = [
+                c.submit(_run_span, str(inp), s, fieldnames, name, units, pure=False)
+                for s, name in zip(todo, names, strict=True)
+            ]
+            writer = tables.ResultWriter(tmp, units, row_group_rows=partition)
+            try:
+                with _progress_bar(lay.tasks, progress) as bar:
+                    for f, name in zip(futures, names, strict=True):
+                        k, e = f.result()
+                        writer.append_part(name)
+                        os.remove(name)
+                        n, failed = n + k, failed + e
+                        if bar is not None:
+                            bar.update(k)
+            finally:
+                writer.close()
+                distributed.wait(futures)  # none still writing in the parts' folder
+        finally:
+            shutil.rmtree(parts, ignore_errors=True)
+        if n != lay.tasks:  # never: every span is checked; but never lose a row silently
+            raise FormatError(f"{inp}: {n} tasks analysed of {lay.tasks}")
+    return Done(n, failed)
 
 
 def read_results(path: str | Path) -> Mapping[str, np.ndarray]:

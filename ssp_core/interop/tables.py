@@ -14,10 +14,12 @@ columns with an ``index`` and an ``error`` column, no per-task result dicts.
 from __future__ import annotations
 
 import csv
+import io
 import math
+import shutil
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import orjson
@@ -114,10 +116,7 @@ def read_tasks(path: str | Path, size: int) -> Iterator[list[dict[str, Any]]]:
         return
     chunk: list[dict[str, Any]] = []
     with open(path, newline="", encoding="utf-8") as f:
-        rows: Iterable[Any] = (
-            (unflatten(r) for r in csv.DictReader(f)) if k == "csv" else _json_lines(f)
-        )
-        for r in rows:
+        for r in _text_records(k, f):
             chunk.append(r)
             if len(chunk) == size:
                 yield chunk
@@ -126,14 +125,119 @@ def read_tasks(path: str | Path, size: int) -> Iterator[list[dict[str, Any]]]:
         yield chunk
 
 
-def _json_lines(f: Iterable[str]) -> Iterator[Any]:
+def _text_records(
+    k: str, f: Iterable[str], first_line: int = 1, fieldnames: Sequence[str] | None = None
+) -> Iterator[dict[str, Any]]:
+    """The task dicts of the text (lines) ``f`` of a CSV (its header read from ``f``
+    unless ``fieldnames`` are given) or JSON Lines file whose first line is the file's
+    line ``first_line``."""
+    if k == "csv":
+        return (unflatten(r) for r in csv.DictReader(f, fieldnames=fieldnames))
+    return _json_lines(f, first_line)
+
+
+def _json_lines(f: Iterable[str], first_line: int = 1) -> Iterator[Any]:
     """Each non-blank line's JSON; a broken line is a FormatError naming the file's line."""
-    for k, line in enumerate(f, start=1):
+    for k, line in enumerate(f, start=first_line):
         if line.strip():
             try:
                 yield orjson.loads(line)
             except orjson.JSONDecodeError:
                 raise FormatError(f"line {k} is not JSON (a task per line)") from None
+
+
+# -- a text file in ranges of bytes (the partitions of ssp batch on Dask) ---------------------
+BLOCK_BYTES = 1 << 22  # read 4 MiB at a time while scanning
+
+
+class TextLayout(NamedTuple):
+    """Where the tasks of a CSV or JSON Lines file are: ``marks`` (task number, byte
+    offset, line number) of the first task after every ``step`` tasks, and the end of
+    the file (``tasks``, its size, its line count + 1); ``fieldnames`` is a CSV's header."""
+
+    kind: str
+    tasks: int
+    step: int
+    marks: tuple[tuple[int, int, int], ...]
+    fieldnames: tuple[str, ...] | None
+
+
+def _lines(path: str | Path) -> Iterator[bytes]:
+    """The lines of a file as bytes, ends kept, split as text mode with ``newline=""``
+    splits them (``\n``, ``\r\n`` or a lone ``\r``)."""
+    carry = b""
+    with open(path, "rb") as f:
+        while block := f.read(BLOCK_BYTES):
+            lines = (carry + block).splitlines(keepends=True)
+            carry = lines.pop()
+            if carry.endswith(b"\r"):  # a CRLF may be split across two blocks
+                continue
+            if carry.endswith(b"\n"):
+                lines.append(carry)
+                carry = b""
+            yield from lines
+    if carry:
+        yield carry
+
+
+def scan_text(path: str | Path, step: int) -> TextLayout:
+    """The :class:`TextLayout` of a CSV or JSON Lines file: one pass over its lines (a
+    CSV's records parsed, for a quoted cell may hold a line end), no task parsed."""
+    k = kind(path)
+    marks: list[tuple[int, int, int]] = []
+    pos = line = 0  # bytes and lines read so far
+    n = 0
+
+    def counted(lines: Iterator[bytes]) -> Iterator[str]:
+        nonlocal pos, line
+        for raw in lines:
+            pos += len(raw)
+            line += 1
+            yield raw.decode("utf-8")
+
+    fieldnames: tuple[str, ...] | None = None
+    lines = _lines(path)
+    if k == "csv":
+        reader = csv.reader(counted(lines))
+        # csv.DictReader's header: the first record that is not an empty line
+        for row in reader:
+            if row:
+                fieldnames = tuple(row)
+                break
+        start, first = pos, line + 1
+        for row in reader:
+            if row:  # DictReader skips empty lines
+                if n % step == 0:
+                    marks.append((n, start, first))
+                n += 1
+            start, first = pos, line + 1
+    else:
+        for raw in lines:
+            line += 1
+            if raw.decode("utf-8").strip():  # what _json_lines skips
+                if n % step == 0:
+                    marks.append((n, pos, line))
+                n += 1
+            pos += len(raw)
+    marks.append((n, pos, line + 1))
+    return TextLayout(k, n, step, tuple(marks), fieldnames)
+
+
+def read_text_range(
+    path: str | Path,
+    byte_start: int,
+    byte_stop: int,
+    first_line: int = 1,
+    fieldnames: Sequence[str] | None = None,
+) -> list[dict[str, Any]]:
+    """The task dicts in bytes ``byte_start`` to ``byte_stop`` of a CSV or JSON Lines
+    file, whole lines (or CSV records) from a :class:`TextLayout`'s marks, the first of
+    them its line ``first_line``; a CSV's ``fieldnames`` are its header (the layout's)."""
+    with open(path, "rb") as f:
+        f.seek(byte_start)
+        text = f.read(byte_stop - byte_start).decode("utf-8")
+    with io.StringIO(text, newline="") as lines:
+        return list(_text_records(kind(path), lines, first_line, fieldnames))
 
 
 def write_tasks(
@@ -177,29 +281,39 @@ def to_arrow(cols: Mapping[str, np.ndarray]) -> Any:
 
 
 class ResultWriter:
-    """Result columns appended partition by partition to a JSON Lines, CSV or Parquet file."""
+    """Result columns appended partition by partition to a JSON Lines, CSV or Parquet file.
 
-    def __init__(self, path: str | Path, units: str = "si") -> None:
+    A Parquet file is written in row groups of ``row_group_rows`` (all in one if None),
+    whatever the partitions' sizes: the same results give the same bytes however they
+    were cut. ``header`` False leaves out a CSV's header (a part of a file). A part
+    written elsewhere (:meth:`append_part`) is copied in as it is."""
+
+    def __init__(
+        self,
+        path: str | Path,
+        units: str = "si",
+        row_group_rows: int | None = None,
+        header: bool = True,
+    ) -> None:
         self.kind = kind(path)
         self.path = Path(path)
         self.units = units
+        self.row_group_rows = row_group_rows
         self._pq: Any = None
         self._f: Any = None
+        self._pending: list[Any] = []  # Parquet: tables not yet in a row group
+        self._pending_rows = 0
         if self.kind == "csv":
             self._f = open(path, "w", newline="", encoding="utf-8")  # noqa: SIM115
             self._csv = csv.writer(self._f)
-            self._csv.writerow(columns.header(units))
+            if header:
+                self._csv.writerow(columns.header(units))
         elif self.kind == "jsonl":
             self._f = open(path, "wb")  # noqa: SIM115
 
     def write(self, cols: Mapping[str, np.ndarray]) -> None:
         if self.kind == "parquet":
-            pq = require("pyarrow.parquet", "batch")
-
-            table = to_arrow(cols)
-            if self._pq is None:
-                self._pq = pq.ParquetWriter(self.path, table.schema)
-            self._pq.write_table(table)
+            self.write_table(to_arrow(cols))
             return
         if self.kind == "csv":
             self._csv.writerows(columns.csv_rows(cols))
@@ -210,7 +324,43 @@ class ResultWriter:
                    for n, v in zip(names, row, strict=True)}  # fmt: skip
             self._f.write(orjson.dumps(rec) + b"\n")
 
+    def write_table(self, table: Any) -> None:
+        """Parquet: the rows of an Arrow table (:func:`to_arrow`'s schema)."""
+        self._pending.append(table)
+        self._pending_rows += table.num_rows
+        size = self.row_group_rows
+        while size is not None and self._pending_rows >= size:
+            self._flush(size)
+
+    def _flush(self, rows: int) -> None:
+        pa = require("pyarrow", "batch")
+        pq = require("pyarrow.parquet", "batch")
+
+        pending = pa.concat_tables(self._pending)
+        group, rest = pending.slice(0, rows), pending.slice(rows)
+        if self._pq is None:
+            self._pq = pq.ParquetWriter(self.path, group.schema)
+        self._pq.write_table(group.combine_chunks())  # one row group, one chunk per column
+        self._pending = [rest] if rest.num_rows else []
+        self._pending_rows = rest.num_rows
+
+    def append_part(self, part: str | Path) -> None:
+        """A part's rows after those written: a CSV part (no header) or JSON Lines part
+        copied byte for byte, a Parquet output's part (an Arrow IPC file) re-cut."""
+        if self.kind == "parquet":
+            ipc = require("pyarrow.ipc", "batch")
+
+            with ipc.open_file(part) as reader:
+                self.write_table(reader.read_all())
+            return
+        self._f.flush()
+        out = self._f.buffer if self.kind == "csv" else self._f
+        with open(part, "rb") as f:
+            shutil.copyfileobj(f, out)
+
     def close(self) -> None:
+        if self.kind == "parquet" and self._pending_rows:
+            self._flush(self._pending_rows)
         if self._pq is not None:
             self._pq.close()
         if self._f is not None:
