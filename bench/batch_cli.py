@@ -1,15 +1,25 @@
-"""``ssp batch`` itself, both ways on the same Parquet input: ``--in-process`` against
+"""``ssp batch`` itself, both ways on the same input: ``--in-process`` against
 ``--workers 2``, each run the whole command in a fresh process (imports, cluster start
 and teardown included), as a user runs it.
 
-    python -m bench.batch_cli                  20 000 tasks, row groups of 5 000
-    python -m bench.batch_cli --tasks 10000
+    python -m bench.batch_cli                        20 000 Parquet tasks, row groups of 5 000
+    python -m bench.batch_cli --tasks 40000 --pairs 2
+    python -m bench.batch_cli --tasks 10000 --input csv --output csv
 
-The runs alternate (in process, Dask, Dask, in process) so that a drift of the machine's
-load moves both sides alike; the speed-up is the ratio of the two modes' median wall
-times. The load average before each run is printed next to it: on a shared machine the
-other processes, not the code, set these numbers, and a speed-up measured under a load
-above the core count says little.
+The runs alternate (in process, Dask, Dask, in process, ...) so that a drift of the
+machine's load moves both sides alike; the speed-up is the ratio of the two modes'
+median wall times. On a machine shared with other work the wall times say more about
+the others than about the code, so each run also prints:
+
+- the load average before it, and how many of the machine's cores were busy during it
+  (all processes, from /proc/stat), against the cores this run's processes used;
+- the CPU seconds of each process of the run (the client, the workers' server, each
+  worker; psutil, sampled every 50 ms), which do not depend on the load;
+- on Dask, the workers' timeline (bench/batch_trace.py): when the first partition
+  started, when the last ended, each worker's CPU seconds in its partitions.
+
+From these the serial part is read off (Amdahl): what the run does before the first
+partition starts and after the last ends, and what the client does meanwhile.
 """
 
 from __future__ import annotations
@@ -22,38 +32,158 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
-from .interop import _write
+import orjson
+import psutil
+
+from ssp_core.interop import tables
+
+from .interop import _write, tasks
 
 MODES = {"in-process": ["--in-process"], "workers-2": ["--workers", "2"]}
+CODE = "import sys\nfrom bench.batch_trace import main\nsys.exit(main(sys.argv[1:]))"
 
 
-def run(inp: Path, out: Path, mode: str) -> float:
-    """Wall seconds of one ``ssp batch`` in a fresh interpreter."""
-    code = "import sys\nfrom app.cli import main\nsys.exit(main(sys.argv[1:]))"
-    argv = [sys.executable, "-c", code, "batch", str(inp), "-o", str(out), "-q", *MODES[mode]]
-    t0 = time.perf_counter()
-    subprocess.run(argv, check=True, stderr=subprocess.DEVNULL, timeout=600)
-    return time.perf_counter() - t0
+def _busy_jiffies() -> tuple[int, int]:
+    """(busy, all) CPU jiffies of the whole machine so far (Linux; zeros elsewhere)."""
+    try:
+        fields = [int(x) for x in Path("/proc/stat").read_text().split("\n")[0].split()[1:]]
+    except OSError:
+        return 0, 0
+    idle = fields[3] + fields[4]
+    return sum(fields[:8]) - idle, sum(fields[:8])
+
+
+def _role(p: psutil.Process, client: int, servers: set[int]) -> str:
+    try:
+        cmd, parent = " ".join(p.cmdline()), p.ppid()
+    except psutil.Error:
+        return "?"
+    if p.pid == client:
+        return "client"
+    if parent in servers:
+        return f"worker {p.pid}"
+    if "forkserver import main" in cmd:
+        servers.add(p.pid)
+        return "workers' server"
+    if "resource_tracker" in cmd:
+        return "resource tracker"
+    return f"other {p.pid}"
+
+
+def run(inp: Path, out: Path, mode: str, trace: Path) -> dict[str, Any]:
+    """One ``ssp batch`` in a fresh interpreter: wall seconds and CPU seconds by process
+    (each process's CPU seconds sampled over time)."""
+    argv = [sys.executable, "-c", CODE, "batch", str(inp), "-o", str(out), "-q", *MODES[mode]]
+    trace.unlink(missing_ok=True)
+    env = {**os.environ, "SSP_BENCH_TRACE": str(trace)}
+    b0, a0 = _busy_jiffies()
+    t0 = time.time()
+    proc = subprocess.Popen(argv, stderr=subprocess.DEVNULL, env=env)
+    root = psutil.Process(proc.pid)
+    samples: dict[int, list[tuple[float, float]]] = {}
+    roles: dict[int, str] = {}
+    servers: set[int] = set()
+    while proc.poll() is None:
+        try:
+            procs = [root, *root.children(recursive=True)]
+        except psutil.Error:
+            procs = []
+        for p in sorted(procs, key=lambda p: p.pid):
+            try:
+                t = p.cpu_times()
+                samples.setdefault(p.pid, []).append((time.time() - t0, t.user + t.system))
+                if p.pid not in roles:
+                    roles[p.pid] = _role(p, proc.pid, servers)
+            except psutil.Error:
+                pass
+        time.sleep(0.05)
+    wall = time.time() - t0
+    b1, a1 = _busy_jiffies()
+    if proc.returncode != 0:
+        raise SystemExit(f"ssp batch failed ({proc.returncode}): {' '.join(argv)}")
+    lines = trace.read_bytes().splitlines() if trace.exists() else []
+    cores = (os.cpu_count() or 1) * (b1 - b0) / max(1, a1 - a0)
+    spans = [orjson.loads(line) for line in lines]
+    named = {roles.get(pid, "?"): v for pid, v in samples.items()}
+    return {"wall_s": wall, "samples": named, "spans": spans, "t0": t0, "machine_cores": cores}
+
+
+def _cpu_until(samples: list[tuple[float, float]], t: float) -> float:
+    """A process's CPU seconds at time ``t`` of the run (its last sample before)."""
+    before = [c for s, c in samples if s <= t]
+    return before[-1] if before else 0.0
+
+
+def _report(mode: str, r: dict[str, Any], load: float) -> None:
+    total = {k: v[-1][1] for k, v in r["samples"].items()}
+    ours = sum(total.values())
+    print(
+        f"  {mode:<10} {r['wall_s']:6.2f} s  load before {load:.2f}; machine busy "
+        f"{r['machine_cores']:.2f} cores, this run {ours / r['wall_s']:.2f} "
+        f"({ours:.1f} CPU s)",
+        flush=True,
+    )
+    spans = r["spans"]
+    if not spans:
+        cpu = ", ".join(f"{k} {v:.2f}" for k, v in sorted(total.items()) if v >= 0.01)
+        print(f"      CPU s: {cpu}")
+        return
+    first = min(s["start"] for s in spans) - r["t0"]
+    last = max(s["end"] for s in spans) - r["t0"]
+    print(
+        f"      first partition at {first:.2f} s, last ended {last:.2f} s; CPU s of each "
+        "process before the first / until the last / after:"
+    )
+    for k, v in sorted(r["samples"].items()):
+        a, b = _cpu_until(v, first), _cpu_until(v, last)
+        if v[-1][1] >= 0.01:
+            print(f"        {k:<16} {a:6.2f} {b - a:6.2f} {v[-1][1] - b:6.2f}")
+    per: dict[int, list[dict[str, Any]]] = {}
+    for s in spans:
+        per.setdefault(s["pid"], []).append(s)
+    for pid, v in sorted(per.items()):
+        print(
+            f"        worker {pid}: {len(v)} partitions, {sum(s['tasks'] for s in v)} tasks, "
+            f"{sum(s['end'] - s['start'] for s in v):.2f} s in them, "
+            f"{sum(s['cpu_s'] for s in v):.2f} CPU s in them, ended "
+            f"{max(s['end'] for s in v) - r['t0']:.2f} s"
+        )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--tasks", type=int, default=20_000)
     ap.add_argument("--partition", type=int, default=5_000, help="rows per row group")
+    ap.add_argument("--pairs", type=int, default=1, help="(in process, Dask) pairs, mirrored")
+    ap.add_argument("--input", choices=("parquet", "csv", "jsonl"), default="parquet")
+    ap.add_argument("--output", choices=("parquet", "csv", "jsonl"), default="parquet")
     args = ap.parse_args()
     times: dict[str, list[float]] = {m: [] for m in MODES}
+    order = ["in-process", "workers-2", "workers-2", "in-process"] * args.pairs
     with tempfile.TemporaryDirectory() as d:
-        inp = Path(d) / "in.parquet"
-        _write(inp, args.tasks, args.partition)
-        print(f"{args.tasks} tasks, row groups of {args.partition}; nproc {os.cpu_count()}")
-        for mode in ("in-process", "workers-2", "workers-2", "in-process"):
+        inp = Path(d) / f"in.{args.input}"
+        if args.input == "parquet":
+            _write(inp, args.tasks, args.partition)
+        else:
+            tables.write_tasks(inp, tasks(args.tasks))
+        print(
+            f"{args.tasks} tasks ({args.input}, row groups of {args.partition}) -> "
+            f"{args.output}; nproc {os.cpu_count()}"
+        )
+        outs: dict[str, bytes] = {}
+        for mode in order:
             load = os.getloadavg()[0]
-            s = run(inp, Path(d) / f"{mode}.parquet", mode)
-            times[mode].append(s)
-            print(f"  {mode:<10}  {s:6.2f} s   (load average before: {load:.2f})", flush=True)
-    local, dask = (statistics.median(times[m]) for m in ("in-process", "workers-2"))
+            out = Path(d) / f"{mode}.{args.output}"
+            r = run(inp, out, mode, Path(d) / "trace.jsonl")
+            outs[mode] = out.read_bytes()
+            times[mode].append(r["wall_s"])
+            _report(mode, r, load)
+        same = outs["in-process"] == outs["workers-2"]
+    local, dask = (statistics.median(times[m]) for m in MODES)
     print(f"speed-up, workers-2 over in-process (medians): {local / dask:.2f}")
+    print(f"outputs byte-identical: {same}")
 
 
 if __name__ == "__main__":

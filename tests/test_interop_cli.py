@@ -4,11 +4,11 @@ import-3dsspp, motion (JSON, CSV, C3D written here with ezc3d)."""
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 from pathlib import Path
 
 import numpy as np
-import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
@@ -118,7 +118,7 @@ def test_the_partitions_cover_every_task_once() -> None:
     lay = scale.Layout(40_000, (5_000,) * 8, None)
     spans = scale.spans(lay, 2, 5_000)
     assert spans[0].first == 0 and spans[-1].stop == 40_000
-    assert all(a.stop == b.first for a, b in zip(spans, spans[1:], strict=False))
+    assert all(a.stop == b.first for a, b in itertools.pairwise(spans))
     assert all(s.first // 5_000 == (s.stop - 1) // 5_000 == s.group for s in spans)
     assert all(s.row == s.first - 5_000 * s.group for s in spans)
     sizes = [s.stop - s.first for s in spans]
@@ -137,7 +137,9 @@ def test_text_files_are_cut_where_their_tasks_begin(tmp_path: Path) -> None:
     tables.write_tasks(csv_path, tasks)
     text = csv_path.read_text().splitlines(keepends=True)
     text.insert(3, "\r\n")  # a blank line
-    csv_path.write_text("".join(text).replace(",male,", ',"ma\nle",', 1))
+    quoted = "".join(text).replace("\nmale,", '\n"ma\nle",', 1)  # a line end in a cell
+    assert quoted.count("\n") == len(text) + 1
+    csv_path.write_text(quoted)
     for path in (jsonl, csv_path):
         whole = [t for part in tables.read_tasks(path, 1000) for t in part]
         lay = scale.layout(path, 4)  # a mark every 4 tasks
@@ -425,3 +427,29 @@ def test_the_cli_starts_the_dask_worker_server_as_scale_would() -> None:
 
     assert cli._WORKER_MODULES == scale.WORKER_MODULES
     assert cli._WORKER_ENVIRON == scale.WORKER_ENVIRON
+
+
+def test_the_workers_server_starts_before_the_core_is_imported(tmp_path: Path) -> None:
+    """ssp batch starts the server its local workers fork from before this process
+    imports anything of ssp_core, so that the server's import of the core and this
+    process's run side by side (not one after the other)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from app import cli\n"
+        "seen = []\n"
+        "cli._start_worker_server = lambda: seen.append('ssp_core' in sys.modules)\n"
+        "code = cli.main(sys.argv[1:])\n"
+        "print(seen, code)\n"
+    )
+    missing = str(tmp_path / "missing.parquet")
+    for flags, started in ((["--workers", "2"], "[False]"), (["--in-process"], "[]")):
+        out = subprocess.run(
+            [sys.executable, "-c", code, "batch", missing, "-o", str(tmp_path / "r.csv"), *flags],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        assert out.stdout.split() == [started, "1"], out  # started (or not), then no such file
