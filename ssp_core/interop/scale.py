@@ -250,13 +250,20 @@ def client(workers: int | None = None, scheduler: str | None = None,
         yield c
 
 
-#: Dask's settings for a LocalCluster: no statistical profiler in the workers (it
-#: samples the running thread every 10 ms), and a worker holds one partition at a time
-#: (by default 1.1 per thread, rounded up: two, so at the end one worker could wait
-#: while the other has a partition queued behind the one it runs)
+#: Dask's settings for a LocalCluster, for a run of a few processes that are busy to
+#: the end: a worker holds one partition at a time (by default 1.1 per thread, rounded
+#: up: two, so that at the end one worker could wait while the other has a partition
+#: queued behind the one it runs), so no work stealing either; no statistical profiler
+#: in the workers (it samples the running thread every 10 ms); and the event loops' and
+#: monitors' timers at 1-2 s instead of 20-500 ms: idle, a cluster of two workers used
+#: 7.5 % of one core in all (3.8 % in this process), 1.7 % with these.
 LOCAL_CONFIG = {
-    "distributed.worker.profile.enabled": False,
     "distributed.scheduler.worker-saturation": 1.0,
+    "distributed.scheduler.work-stealing": False,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
 }
 
 
