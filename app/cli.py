@@ -340,7 +340,12 @@ def parser() -> argparse.ArgumentParser:
     )
     b.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
     b.add_argument("--in-process", action="store_true", help="no Dask: this process only")
-    b.add_argument("--partition", type=int, default=5000, help="tasks per partition")
+    b.add_argument(
+        "--partition",
+        type=int,
+        default=5000,
+        help="tasks per partition at most (and per row group of a Parquet output)",
+    )
     b.add_argument("--units", choices=("si", "english"), default="si")
     b.add_argument("-q", "--quiet", action="store_true")
     b.set_defaults(run=cmd_batch)

@@ -19,7 +19,9 @@ the others than about the code, so each run also prints:
   started, when the last ended, each worker's CPU seconds in its partitions.
 
 From these the serial part is read off (Amdahl): what the run does before the first
-partition starts and after the last ends, and what the client does meanwhile.
+partition starts and after the last ends, and what the client does meanwhile; and
+:func:`quiet_estimate` gives what each run's wall time would be on a quiet 2-core
+machine, with the speed-up of those estimates.
 """
 
 from __future__ import annotations
@@ -116,6 +118,28 @@ def _cpu_until(samples: list[tuple[float, float]], t: float) -> float:
     return before[-1] if before else 0.0
 
 
+def quiet_estimate(r: dict[str, Any], cores: int = 2) -> float:
+    """The run's wall seconds on a quiet machine of ``cores`` cores, from its CPU seconds:
+    in process, all of them (one process, one core); on Dask, the start (the longer of
+    the client's and the workers' server's CPU before the first partition, plus a
+    worker's own start), the partitions (the busiest worker, or all the work of that
+    time shared among the cores if that is longer) and the client's CPU after the last."""
+    total = {k: v[-1][1] for k, v in r["samples"].items()}
+    if not r["spans"]:
+        return sum(total.values())
+    first = min(s["start"] for s in r["spans"]) - r["t0"]
+    last = max(s["end"] for s in r["spans"]) - r["t0"]
+    before = {k: _cpu_until(v, first) for k, v in r["samples"].items()}
+    until = {k: _cpu_until(v, last) - before[k] for k, v in r["samples"].items()}
+    workers = [k for k in total if k.startswith("worker ")]
+    start = max(before.get("client", 0.0), before.get("workers' server", 0.0)) + max(
+        (before[k] for k in workers), default=0.0
+    )
+    during = max(max(until[k] for k in workers), sum(until.values()) / cores)
+    after = total.get("client", 0.0) - _cpu_until(r["samples"].get("client", [(0, 0)]), last)
+    return start + during + after
+
+
 def _report(mode: str, r: dict[str, Any], load: float) -> None:
     total = {k: v[-1][1] for k, v in r["samples"].items()}
     ours = sum(total.values())
@@ -128,7 +152,7 @@ def _report(mode: str, r: dict[str, Any], load: float) -> None:
     spans = r["spans"]
     if not spans:
         cpu = ", ".join(f"{k} {v:.2f}" for k, v in sorted(total.items()) if v >= 0.01)
-        print(f"      CPU s: {cpu}")
+        print(f"      CPU s: {cpu}; on a quiet machine: {quiet_estimate(r):.2f} s")
         return
     first = min(s["start"] for s in spans) - r["t0"]
     last = max(s["end"] for s in spans) - r["t0"]
@@ -150,6 +174,7 @@ def _report(mode: str, r: dict[str, Any], load: float) -> None:
             f"{sum(s['cpu_s'] for s in v):.2f} CPU s in them, ended "
             f"{max(s['end'] for s in v) - r['t0']:.2f} s"
         )
+    print(f"      on a quiet 2-core machine (from the CPU seconds): {quiet_estimate(r):.2f} s")
 
 
 def main() -> None:
@@ -161,6 +186,7 @@ def main() -> None:
     ap.add_argument("--output", choices=("parquet", "csv", "jsonl"), default="parquet")
     args = ap.parse_args()
     times: dict[str, list[float]] = {m: [] for m in MODES}
+    quiet: dict[str, list[float]] = {m: [] for m in MODES}
     order = ["in-process", "workers-2", "workers-2", "in-process"] * args.pairs
     with tempfile.TemporaryDirectory() as d:
         inp = Path(d) / f"in.{args.input}"
@@ -179,10 +205,16 @@ def main() -> None:
             r = run(inp, out, mode, Path(d) / "trace.jsonl")
             outs[mode] = out.read_bytes()
             times[mode].append(r["wall_s"])
+            quiet[mode].append(quiet_estimate(r))
             _report(mode, r, load)
         same = outs["in-process"] == outs["workers-2"]
     local, dask = (statistics.median(times[m]) for m in MODES)
     print(f"speed-up, workers-2 over in-process (medians): {local / dask:.2f}")
+    local, dask = (statistics.median(quiet[m]) for m in MODES)
+    print(
+        f"on a quiet 2-core machine, from the CPU seconds (medians): in process {local:.2f} s, "
+        f"workers-2 {dask:.2f} s, speed-up {local / dask:.2f}"
+    )
     print(f"outputs byte-identical: {same}")
 
 
