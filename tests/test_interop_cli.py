@@ -453,3 +453,23 @@ def test_the_workers_server_starts_before_the_core_is_imported(tmp_path: Path) -
             check=True,
         )
         assert out.stdout.split() == [started, "1"], out  # started (or not), then no such file
+
+
+def test_ssp_batch_on_two_worker_processes_writes_what_in_process_writes(tmp_path: Path) -> None:
+    """The command as a user runs it (a fresh process, a LocalCluster of two forked
+    worker processes): the same bytes as --in-process, the error row in its slot."""
+    import subprocess
+    import sys
+
+    tasks = _tasks()
+    tables.write_tasks(tmp_path / "in.csv", tasks)
+    code = "import sys\nfrom app.cli import main\nsys.exit(main(sys.argv[1:]))"
+    for mode in (["--in-process"], ["--workers", "2"]):
+        out = tmp_path / f"out{len(mode)}.parquet"
+        argv = [sys.executable, "-c", code, "batch", str(tmp_path / "in.csv"), "-o", str(out)]
+        done = subprocess.run([*argv, "--partition", "8", *mode], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        assert done.stderr.endswith(f"ssp: {len(tasks) - 1} tasks analysed, 1 failed -> {out}\n")
+    a, b = (tmp_path / "out1.parquet").read_bytes(), (tmp_path / "out2.parquet").read_bytes()
+    assert a == b
+    assert pq.read_table(tmp_path / "out2.parquet").column("error").to_pylist()[5] != ""

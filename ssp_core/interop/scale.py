@@ -349,8 +349,6 @@ def run_dask(
     their results to part files next to the output; this process copies the parts into
     the output in order, each as soon as it and those before it are done, and removes
     them. Nothing but a partition's place and its row counts passes through Dask."""
-    distributed = require("distributed", "batch")
-
     lay = lay if lay is not None else layout(inp, partition)
     todo = spans(lay, max(1, len(c.nthreads())), partition)
     fieldnames = lay.text.fieldnames if lay.text is not None else None
@@ -376,9 +374,11 @@ def run_dask(
                         n, failed = n + k, failed + e
                         if bar is not None:
                             bar.update(k)
+            except BaseException:
+                c.cancel(futures)  # a partition failed (or ^C): the rest are not wanted
+                raise
             finally:
                 writer.close()
-                distributed.wait(futures)  # none still writing in the parts' folder
         finally:
             shutil.rmtree(parts, ignore_errors=True)
         if n != lay.tasks:  # never: every span is checked; but never lose a row silently
