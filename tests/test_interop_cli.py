@@ -126,9 +126,14 @@ def test_the_partitions_cover_every_task_once() -> None:
     assert sizes[-4:] == sorted(sizes[-4:], reverse=True)
 
 
-def test_text_files_are_cut_where_their_tasks_begin(tmp_path: Path) -> None:
+@pytest.mark.parametrize("block_bytes", [tables.BLOCK_BYTES, 7])
+def test_text_files_are_cut_where_their_tasks_begin(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, block_bytes: int
+) -> None:
     """A text file read by byte ranges gives what reading it whole gives: a CSV cell
-    with a line end in it, blank lines, CRLF and lone CR line ends."""
+    with a line end in it, blank lines, CRLF and lone CR line ends (and the scan reads
+    in blocks that end anywhere, within a CRLF too)."""
+    monkeypatch.setattr(tables, "BLOCK_BYTES", block_bytes)
     tasks = _tasks()
     lines = [json.dumps(t) for t in tasks]
     jsonl = tmp_path / "t.jsonl"

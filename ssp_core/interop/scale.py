@@ -152,9 +152,9 @@ def layout(inp: str | Path, partition: int = PARTITION) -> Layout:
 
 
 class Span(NamedTuple):
-    """The tasks ``first`` to ``stop`` of an input, one worker's partition: rows ``row``
-    on of row group ``group`` (Parquet), or bytes ``byte_start`` to ``byte_stop`` whose
-    first line is line ``line`` (text)."""
+    """The tasks ``first`` to ``stop`` of an input, one worker's partition: in Parquet,
+    the rows of row group ``group`` from its row ``row``; in a text file, the bytes
+    ``byte_start`` to ``byte_stop``, whose first line is the file's line ``line``."""
 
     first: int
     stop: int
@@ -178,7 +178,7 @@ def spans(lay: Layout, workers: int, partition: int = PARTITION) -> list[Span]:
         start = first
         while first < end:
             n = min(partition, max(GRANULE, -(-(lay.tasks - first) // (2 * workers))))
-            stop = min(end, first + -(-n // step) * step)
+            stop = min(end, first + max(step, n // step * step))
             if lay.text is None:
                 out.append(Span(first, stop, g, first - start))
             else:

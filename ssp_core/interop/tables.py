@@ -169,12 +169,9 @@ def _lines(path: str | Path) -> Iterator[bytes]:
     with open(path, "rb") as f:
         while block := f.read(BLOCK_BYTES):
             lines = (carry + block).splitlines(keepends=True)
-            carry = lines.pop()
-            if carry.endswith(b"\r"):  # a CRLF may be split across two blocks
-                continue
-            if carry.endswith(b"\n"):
-                lines.append(carry)
-                carry = b""
+            # the last line goes on with the next block unless it ends in "\n" (a "\r"
+            # may be the first half of a "\r\n")
+            carry = b"" if lines[-1].endswith(b"\n") else lines.pop()
             yield from lines
     if carry:
         yield carry
