@@ -9,6 +9,11 @@ A task in a table is one row whose columns are its JSON fields joined by dots
 :func:`analyze_records` is a partition through the batch job
 (:func:`ssp_core.batch.analyze_items`) and its column encoder (:mod:`.columns`): flat
 columns with an ``index`` and an ``error`` column, no per-task result dicts.
+
+A CSV or JSON Lines file is also read in parts: :func:`scan_text` finds where its tasks
+begin (one pass over its lines, none parsed) and :func:`read_text_range` reads the tasks
+of a byte range alone, as a Dask worker reads its partition. :class:`ResultWriter`
+writes results partition by partition, or copies in the parts workers wrote.
 """
 
 from __future__ import annotations
