@@ -315,6 +315,16 @@ def cmd_serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of at least 1")
+    return value
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="ssp",
@@ -342,7 +352,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--in-process", action="store_true", help="no Dask: this process only")
     b.add_argument(
         "--partition",
-        type=int,
+        type=_positive_int,
         default=5000,
         help="tasks per partition at most (and per row group of a Parquet output)",
     )

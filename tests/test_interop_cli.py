@@ -257,6 +257,10 @@ def test_usage_errors(tmp_path: Path, capsys) -> None:  # type: ignore[no-untype
     assert "3DSSPPBATCHFILE" in capsys.readouterr().err
     args = cli.parser().parse_args(["serve"])
     assert args.run is cli.cmd_serve
+    for bad in ("0", "-3", "many"):  # a partition of no task would never end
+        with pytest.raises(SystemExit) as exit_:
+            cli.main(["batch", "in.csv", "-o", "out.csv", "--in-process", "--partition", bad])
+        assert exit_.value.code == 2 and "--partition" in capsys.readouterr().err
 
 
 # --- careless hands: what a user can do wrong, and what the command line answers -------
