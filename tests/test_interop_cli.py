@@ -4,17 +4,18 @@ import-3dsspp, motion (JSON, CSV, C3D written here with ezc3d)."""
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 from pathlib import Path
 
 import numpy as np
-import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
 import ssp_core
 from app import cli
 from ssp_core import landmarks as lm
+from ssp_core.errors import FormatError
 from ssp_core.interop import frames, scale, tables, threedsspp
 
 from .test_interop_3dsspp import FILE
@@ -85,27 +86,83 @@ def test_batch_in_process_round_trips_every_format(tmp_path: Path) -> None:
         np.testing.assert_allclose(got, expected["l5s1_compression_n"], rtol=1e-15)
 
 
-def test_dask_equals_in_process(tmp_path: Path) -> None:
+def test_dask_writes_the_same_bytes_as_in_process(tmp_path: Path) -> None:
+    """Every input kind to every output kind, on two workers and in process: the same
+    file byte for byte (the error row in its slot), whatever the partitions."""
     tasks = _tasks()
     tables.write_tasks(tmp_path / "in.parquet", tasks, row_group_size=10)
-    scale.run_local(tmp_path / "in.parquet", tmp_path / "local.parquet")
+    tables.write_tasks(tmp_path / "in.csv", tasks)
+    tables.write_tasks(tmp_path / "in.jsonl", tasks)
+    outs = ("parquet", "csv", "jsonl")
+    for ext in outs:
+        scale.run_local(tmp_path / "in.parquet", tmp_path / f"local.{ext}", partition=9)
     with scale.client(2, processes=False) as c:
         assert len(c.scheduler_info()["workers"]) == 2
-        n, failed = scale.run_dask(tmp_path / "in.parquet", tmp_path / "dask.parquet", c)
-        scale.run_dask(tmp_path / "in.parquet", tmp_path / "dask.jsonl", c, partition=9)
-    assert n == len(tasks) and failed == 1  # the task without a posture
-    a, b = pq.read_table(tmp_path / "local.parquet"), pq.read_table(tmp_path / "dask.parquet")
-    assert a.column_names == b.column_names and a.num_rows == b.num_rows == len(tasks)
-    for name in a.column_names:
-        x, y = a.column(name).to_pylist(), b.column(name).to_pylist()
-        if a.schema.field(name).type == pa.float64():
-            np.testing.assert_allclose(
-                np.array(x, float), np.array(y, float), rtol=1e-12, atol=1e-12
-            )
-        else:
-            assert x == y, name
-    lines = (tmp_path / "dask.jsonl").read_text().splitlines()
-    assert [json.loads(s)["index"] for s in lines] == list(range(len(tasks)))
+        for src in ("parquet", "csv", "jsonl"):
+            for ext in outs:
+                out = tmp_path / f"dask-{src}.{ext}"
+                n, failed = scale.run_dask(tmp_path / f"in.{src}", out, c, partition=9)
+                assert (n, failed) == (len(tasks), 1), (src, ext)  # the task without a posture
+                assert out.read_bytes() == (tmp_path / f"local.{ext}").read_bytes(), (src, ext)
+    assert not list(tmp_path.glob("*.parts"))  # the parts are gone
+    t = pq.read_table(tmp_path / "dask-csv.parquet")
+    assert t.column("index").to_pylist() == list(range(len(tasks)))
+    assert t.column("error").to_pylist()[5] != ""
+    assert [g.num_rows for g in (pq.ParquetFile(tmp_path / "dask-csv.parquet").metadata.row_group(k)
+            for k in range(5))] == [9, 9, 9, 9, 5]  # fmt: skip
+
+
+def test_the_partitions_cover_every_task_once() -> None:
+    """Partitions: in order, none across a row group, at most ``partition`` tasks, and
+    shorter towards the end."""
+    lay = scale.Layout(40_000, (5_000,) * 8, None)
+    spans = scale.spans(lay, 2, 5_000)
+    assert spans[0].first == 0 and spans[-1].stop == 40_000
+    assert all(a.stop == b.first for a, b in itertools.pairwise(spans))
+    assert all(s.first // 5_000 == (s.stop - 1) // 5_000 == s.group for s in spans)
+    assert all(s.row == s.first - 5_000 * s.group for s in spans)
+    sizes = [s.stop - s.first for s in spans]
+    assert max(sizes) == 5_000 and sizes[-1] <= scale.GRANULE
+    assert sizes[-4:] == sorted(sizes[-4:], reverse=True)
+
+
+@pytest.mark.parametrize("block_bytes", [tables.BLOCK_BYTES, 7])
+def test_text_files_are_cut_where_their_tasks_begin(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, block_bytes: int
+) -> None:
+    """A text file read by byte ranges gives what reading it whole gives: a CSV cell
+    with a line end in it, blank lines, CRLF and lone CR line ends (and the scan reads
+    in blocks that end anywhere, within a CRLF too)."""
+    monkeypatch.setattr(tables, "BLOCK_BYTES", block_bytes)
+    tasks = _tasks()
+    lines = [json.dumps(t) for t in tasks]
+    jsonl = tmp_path / "t.jsonl"
+    jsonl.write_bytes(("\r\n".join(lines[:20]) + "\n\n  \n" + "\r".join(lines[20:])).encode())
+    csv_path = tmp_path / "t.csv"
+    tables.write_tasks(csv_path, tasks)
+    text = csv_path.read_text().splitlines(keepends=True)
+    text.insert(3, "\r\n")  # a blank line
+    quoted = "".join(text).replace("\nmale,", '\n"ma\nle",', 1)  # a line end in a cell
+    assert quoted.count("\n") == len(text) + 1
+    csv_path.write_text(quoted)
+    for path in (jsonl, csv_path):
+        whole = [t for part in tables.read_tasks(path, 1000) for t in part]
+        lay = scale.layout(path, 4)  # a mark every 4 tasks
+        assert lay.tasks == len(whole) == len(tasks)
+        got = []
+        for s in scale.spans(lay, 2, 4):
+            fieldnames = lay.text.fieldnames if lay.text else None
+            got += tables.read_text_range(path, s.byte_start, s.byte_stop, s.line, fieldnames)
+        assert got == whole, path
+
+
+def test_a_broken_line_is_named_on_dask_too(tmp_path: Path) -> None:
+    inp = tmp_path / "t.jsonl"
+    tables.write_tasks(inp, _tasks()[:30])
+    inp.write_text(inp.read_text().replace("\n", "\n{broken\n", 1) + "\n")
+    with scale.client(2, processes=False) as c, pytest.raises(FormatError, match="line 2 "):
+        scale.run_dask(inp, tmp_path / "r.csv", c, partition=4)
+    assert not list(tmp_path.glob(".*")) and not (tmp_path / "r.csv").exists()
 
 
 def _standing_points() -> np.ndarray:
@@ -200,6 +257,10 @@ def test_usage_errors(tmp_path: Path, capsys) -> None:  # type: ignore[no-untype
     assert "3DSSPPBATCHFILE" in capsys.readouterr().err
     args = cli.parser().parse_args(["serve"])
     assert args.run is cli.cmd_serve
+    for bad in ("0", "-3", "many"):  # a partition of no task would never end
+        with pytest.raises(SystemExit) as exit_:
+            cli.main(["batch", "in.csv", "-o", "out.csv", "--in-process", "--partition", bad])
+        assert exit_.value.code == 2 and "--partition" in capsys.readouterr().err
 
 
 # --- careless hands: what a user can do wrong, and what the command line answers -------
@@ -375,3 +436,49 @@ def test_the_cli_starts_the_dask_worker_server_as_scale_would() -> None:
 
     assert cli._WORKER_MODULES == scale.WORKER_MODULES
     assert cli._WORKER_ENVIRON == scale.WORKER_ENVIRON
+
+
+def test_the_workers_server_starts_before_the_core_is_imported(tmp_path: Path) -> None:
+    """ssp batch starts the server its local workers fork from before this process
+    imports anything of ssp_core, so that the server's import of the core and this
+    process's run side by side (not one after the other)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from app import cli\n"
+        "seen = []\n"
+        "cli._start_worker_server = lambda: seen.append('ssp_core' in sys.modules)\n"
+        "code = cli.main(sys.argv[1:])\n"
+        "print(seen, code)\n"
+    )
+    missing = str(tmp_path / "missing.parquet")
+    for flags, started in ((["--workers", "2"], "[False]"), (["--in-process"], "[]")):
+        out = subprocess.run(
+            [sys.executable, "-c", code, "batch", missing, "-o", str(tmp_path / "r.csv"), *flags],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        assert out.stdout.split() == [started, "1"], out  # started (or not), then no such file
+
+
+def test_ssp_batch_on_two_worker_processes_writes_what_in_process_writes(tmp_path: Path) -> None:
+    """The command as a user runs it (a fresh process, a LocalCluster of two forked
+    worker processes): the same bytes as --in-process, the error row in its slot."""
+    import subprocess
+    import sys
+
+    tasks = _tasks()
+    tables.write_tasks(tmp_path / "in.csv", tasks)
+    code = "import sys\nfrom app.cli import main\nsys.exit(main(sys.argv[1:]))"
+    for mode in (["--in-process"], ["--workers", "2"]):
+        out = tmp_path / f"out{len(mode)}.parquet"
+        argv = [sys.executable, "-c", code, "batch", str(tmp_path / "in.csv"), "-o", str(out)]
+        done = subprocess.run([*argv, "--partition", "8", *mode], capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        assert done.stderr.endswith(f"ssp: {len(tasks) - 1} tasks analysed, 1 failed -> {out}\n")
+    a, b = (tmp_path / "out1.parquet").read_bytes(), (tmp_path / "out2.parquet").read_bytes()
+    assert a == b
+    assert pq.read_table(tmp_path / "out2.parquet").column("error").to_pylist()[5] != ""
