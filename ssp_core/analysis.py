@@ -24,7 +24,7 @@ from . import gcpause, linkage, maxload, results, statics
 from . import landmarks as landmarks_mod
 from . import strength as strength_mod
 from . import summary as summary_mod
-from .anthropometry import Bodies, from_percentile
+from .anthropometry import Bodies, body_at_percentile, from_percentile
 from .balance import STATUSES as BALANCE_STATUSES
 from .data import constants as K
 from .errors import InvalidInput
@@ -110,9 +110,23 @@ _POSTURE_COLUMNS = np.r_[0:7, 9:13, 15:19]
 _LIMB_SIDE = np.array([RIGHT, RIGHT, LEFT, LEFT, RIGHT, RIGHT])  # loads: a from +X on both
 
 
+# Up to this many subjects, each body comes from body_at_percentile's memory; above it,
+# each sex's percentiles go through from_percentile at once. The same values either way.
+_BODIES_ONE_BY_ONE = 16
+
+
 def bodies_of(subjects: Sequence[Subject]) -> Bodies:
     """The bodies (stature, mass; §2) of ``subjects``."""
     n = len(subjects)
+    if n <= _BODIES_ONE_BY_ONE:
+        pairs = [
+            (s.stature_m, s.mass_kg)
+            if s.percentile is None
+            else body_at_percentile(s.sex, float(s.percentile))
+            for s in subjects
+        ]
+        values = np.array(pairs, dtype=float).reshape(n, 2)
+        return Bodies(values[:, 0].copy(), values[:, 1].copy())
     stature = np.empty(n)
     mass = np.empty(n)
     by_sex: dict[str, list[int]] = {"male": [], "female": []}

@@ -7,6 +7,7 @@ with the lower half's spread from P5 and the upper half's from P95.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -55,6 +56,14 @@ def from_percentile(sex: str, percentile: np.ndarray | float) -> tuple[np.ndarra
             stature = np.where(at, _POP["sexes"][sex]["stature_m"][key], stature)
             mass = np.where(at, _POP["sexes"][sex]["mass_kg"][key], mass)
     return stature, mass
+
+
+@functools.lru_cache(maxsize=1024)
+def body_at_percentile(sex: str, percentile: float) -> tuple[float, float]:
+    """(stature m, mass kg) of one subject at ``percentile``: :func:`from_percentile`,
+    remembered (a service is asked about the same few percentiles again and again)."""
+    stature, mass = from_percentile(sex, percentile)
+    return float(stature), float(mass)
 
 
 class Bodies(NamedTuple):

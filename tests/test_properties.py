@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from bench import tasks as bench_tasks
 from ssp_core import InvalidInput, Task, analysis
 from ssp_core.lowback.schultz import MUSCLE_NAMES
+from ssp_core.task import Subject
 
 from . import support as S
 from .support import analyses_json as analyze_many
@@ -334,6 +335,20 @@ def _assert_agree(together: list[Any], alone: list[Any]) -> None:
 @given(batch=st.lists(S.tasks, min_size=1, max_size=6))
 def test_batch_and_single_agree(batch: list[dict[str, Any]]) -> None:
     _assert_agree(run("batch", batch), run("single", batch))
+
+
+@given(subjects=st.lists(S.subjects, min_size=1, max_size=analysis._BODIES_ONE_BY_ONE))
+def test_bodies_one_by_one_are_the_bodies_of_a_large_batch(subjects: list[dict[str, Any]]) -> None:
+    """A few subjects' bodies come from a memory of percentiles, a large batch's from one
+    vectorised pass per sex: bit for bit the same statures and masses."""
+    typed = [Subject.model_validate(s) for s in subjects]
+    few = analysis.bodies_of(typed)
+    repeats = analysis._BODIES_ONE_BY_ONE // len(typed) + 1  # past the one-by-one path
+    many = analysis.bodies_of(typed * repeats)
+    n = len(typed)
+    assert few.stature_m.tobytes() == many.stature_m[:n].tobytes()
+    assert few.mass_kg.tobytes() == many.mass_kg[:n].tobytes()
+    assert few.body_weight_n.tobytes() == many.body_weight_n[:n].tobytes()
 
 
 def test_a_batch_over_several_chunks_agrees_with_single_analyses() -> None:
