@@ -13,7 +13,6 @@ ranges are here).
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
@@ -94,21 +93,27 @@ def assess(s: Strength, options: Sequence[FatigueOptions | None]) -> Fatigue:
 
 
 def _absent(n: int, entries: int) -> Fatigue:
-    """The fatigue of n tasks without options.fatigue."""
-    levels = len(LEVELS)
-    nan = functools.partial(np.full, fill_value=np.nan)
+    """The fatigue of n tasks without options.fatigue: each kind of array a view of one
+    block (NaN, False, -1), three allocations for eleven arrays."""
+    per_level = (n, entries, len(LEVELS))
+    size = math.prod(per_level)
+    nan = np.empty(2 * n + 4 * size)
+    nan.fill(np.nan)
+    false = np.zeros(n + n * entries + size, dtype=bool)
+    verdict = np.empty(n, dtype=np.int8)
+    verdict.fill(-1)
     return Fatigue(
-        given=np.zeros(n, dtype=bool),
-        duty_cycle_percent=nan(n),
-        exertion_duration_s=nan(n),
-        population=np.zeros((n, entries), dtype=bool),
-        strength_nm=nan((n, entries, levels)),
-        percent_mvc=nan((n, entries, levels)),
-        max_duty_cycle_percent=nan((n, entries, levels)),
-        max_duration_s=nan((n, entries, levels)),
-        exceeded=np.zeros((n, entries, levels), dtype=bool),
-        limiting=np.full(n, -1, dtype=np.intp),
-        verdict=np.full(n, -1, dtype=np.int8),
+        given=false[:n],
+        duty_cycle_percent=nan[:n],
+        exertion_duration_s=nan[n : 2 * n],
+        population=false[n : n + n * entries].reshape(n, entries),
+        strength_nm=nan[2 * n : 2 * n + size].reshape(per_level),
+        percent_mvc=nan[2 * n + size : 2 * n + 2 * size].reshape(per_level),
+        max_duty_cycle_percent=nan[2 * n + 2 * size : 2 * n + 3 * size].reshape(per_level),
+        max_duration_s=nan[2 * n + 3 * size :].reshape(per_level),
+        exceeded=false[n + n * entries :].reshape(per_level),
+        limiting=verdict.astype(np.intp),
+        verdict=verdict,
     )
 
 

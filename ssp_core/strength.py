@@ -30,7 +30,7 @@ from .data import table
 from .linkage import JOINTS
 from .posture import SIDES
 from .results import Strength
-from .vec import cross, norm, vec3
+from .vec import cross, norm
 
 if TYPE_CHECKING:  # the input model lives with the task's (task imports this module)
     from .task import StrengthOptions
@@ -119,8 +119,21 @@ def _default_coefficients() -> np.ndarray:
 
 
 _COEFFICIENTS = _default_coefficients()
-# (groups, entries, sign, 4): each entry's curve for a positive / negative demand
-_SIGNED_COEFFICIENTS = _COEFFICIENTS[:, _KEY]
+# (groups, entries, sign, 6): each entry's curve for a positive / negative demand, where
+# its percent capable comes from without a request's table (SOURCES, -1: none) and its
+# direction (DIRECTIONS), gathered at once
+_SIGNED_COEFFICIENTS = np.concatenate(
+    [
+        _COEFFICIENTS[:, _KEY],
+        np.where(np.isnan(_COEFFICIENTS[:, _KEY, :1]), -1.0, SOURCES.index("anderson_2007")),
+        np.broadcast_to(_DIRECTION[None, ..., None], (len(_COEFFICIENTS), *_DIRECTION.shape, 1)),
+    ],
+    axis=-1,
+)
+#: each sex's row of _COEFFICIENTS without options: the default age group, 18-25
+_DEFAULT_GROUP = {
+    sex: SEXES.index(sex) * len(AGE_GROUPS) + AGE_GROUPS.index("18-25") for sex in SEXES
+}
 #: NIOSH (1981) strength limits by sex, percent capable: (design, upper)
 DEFAULT_LIMITS_PCT = {
     sex: (float(_DATA["limits"][sex]["design_pct"]), float(_DATA["limits"][sex]["upper_pct"]))
@@ -152,15 +165,20 @@ def disc_axes(pelvic_rotation_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     each (n, 3), from the pelvic rotation rho (degrees): tilt beta = 40 deg + rho."""
     beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
     sb, cb = np.sin(beta), np.cos(beta)
-    return vec3(0.0, sb, cb), vec3(0.0, cb, -sb)
+    axes = np.zeros((2, *beta.shape, 3))  # n = (0, sin, cos), s = (0, cos, -sin)
+    axes[0, ..., 1] = axes[1, ..., 2] = sb
+    axes[0, ..., 2] = axes[1, ..., 1] = cb
+    axes[1, ..., 2] *= -1.0
+    return axes[0], axes[1]
 
 
 _HINGE_COS = tuple(math.cos(math.radians(x)) for x in K.ELBOW_HINGE_INCLUDED_RANGE_DEG)
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Dot products over the last axis, broadcasting: one numpy call (vec.dot takes eleven)."""
-    out: np.ndarray = np.einsum("...j,...j->...", a, b)
+    """Dot products over the last axis, broadcasting: one numpy call (vec.dot takes eleven;
+    einsum costs twice as much on a single task's arrays)."""
+    out: np.ndarray = np.vecdot(a, b)
     return out
 
 
@@ -191,18 +209,19 @@ def elbow_axes(
     # included angle between elbow -> shoulder (-u_upper) and elbow -> grip (u_fore)
     cos_included = -_dot(upper_arm, forearm)
     hinge = (cos_included < _HINGE_COS[0]) & (cos_included > _HINGE_COS[1])
-    if hinge.all():  # every elbow bent (the usual case): no fallback to compute
+    bent = np.count_nonzero(hinge)  # (count_nonzero costs a third of .all() on two elbows)
+    if bent == hinge.size:  # every elbow bent (the usual case): no fallback to compute
         n = cross(upper_arm, forearm)  # |n| = sin(included) >= sin(10 deg)
         n /= norm(n)[..., None]
         return n
     fallback, length = _perpendicular(lateral[:, None], upper_arm)
     along_l = length < K.ELBOW_FALLBACK_MIN_LENGTH
-    if along_l.any():  # an arm held out along the shoulder line: rare
+    if np.count_nonzero(along_l):  # an arm held out along the shoulder line: rare
         alt, alt_length = _perpendicular(forward[:, None] * _FORWARD_SIGN, upper_arm)
         fallback = np.where(along_l[..., None], alt, fallback)
         length = np.where(along_l, alt_length, length)
     fallback /= length[..., None]
-    if not hinge.any():
+    if not bent:
         return fallback
     n = cross(upper_arm, forearm)  # |n| = sin(included) >= sin(10 deg) where it is used
     n /= np.where(hinge, norm(n), 1.0)[..., None]
@@ -235,20 +254,21 @@ _ENTRY_AXES: dict[str, tuple[str, str, float]] = {  # entry: (joint, basis axis,
     "torso_twist": ("l5s1", "disc_compression", -1.0),
 }
 _ENTRY_JOINT = np.array([_J[_ENTRY_AXES[e][0]] for e in ENTRIES])
-_ENTRY_WEIGHTS = np.zeros((len(ENTRIES), len(_BASIS)))  # axis = _ENTRY_WEIGHTS @ basis
-for _e, _name in enumerate(ENTRIES):
-    _ENTRY_WEIGHTS[_e, _BASIS.index(_ENTRY_AXES[_name][1])] = _ENTRY_AXES[_name][2]
+_ENTRY_AXIS = np.array([_BASIS.index(_ENTRY_AXES[e][1]) for e in ENTRIES])
+_ENTRY_SIGN = np.array([_ENTRY_AXES[e][2] for e in ENTRIES])
+_X_AXIS = np.array([1.0, 0.0, 0.0])
 _LEGS = 6  # the lower limbs are the first six entries, the only ones with an angle
-# the legs' joint angles: leg_deg @ _LEG_ANGLE + flexion * _FLEXION_ANGLE + _ANGLE_OFFSET:
-# hip alpha_u - f (the thigh-to-trunk angle), knee alpha_u - alpha_l, ankle 90 - alpha_l
-_LEG_ANGLE = np.zeros((4, _LEGS))
+# the entries' joint angles: leg_deg @ _LEG_ANGLE + flexion * _FLEXION_ANGLE + _ANGLE_OFFSET:
+# hip alpha_u - f (the thigh-to-trunk angle), knee alpha_u - alpha_l, ankle 90 - alpha_l;
+# NaN for the entries past the legs (their offset)
+_LEG_ANGLE = np.zeros((4, len(ENTRIES)))
 for _s in range(2):
     _u, _l = 2 * _s, 2 * _s + 1  # the side's upper and lower leg columns of leg_deg
     _LEG_ANGLE[_u, 3 * _s] = 1.0
     _LEG_ANGLE[_u, 3 * _s + 1], _LEG_ANGLE[_l, 3 * _s + 1] = 1.0, -1.0
     _LEG_ANGLE[_l, 3 * _s + 2] = -1.0
-_FLEXION_ANGLE = np.array([-1.0, 0.0, 0.0] * 2)
-_ANGLE_OFFSET = np.array([0.0, 0.0, 90.0] * 2)
+_FLEXION_ANGLE = np.array([-1.0, 0.0, 0.0] * 2 + [0.0] * (len(ENTRIES) - _LEGS))
+_ANGLE_OFFSET = np.array([0.0, 0.0, 90.0] * 2 + [np.nan] * (len(ENTRIES) - _LEGS))
 
 
 def demands(
@@ -270,21 +290,19 @@ def demands(
     ``trunk_axis`` t and ``shoulder_line`` l (n, 3) of §3; the L5/S1 disc axes n and s
     (n, 3) of §6 (:func:`disc_axes`).
     """
-    n_tasks = moment_nm.shape[0]
-    forward = cross(trunk_axis, shoulder_line)  # a = t x l
-    basis = np.empty((n_tasks, len(_BASIS), 3))
-    basis[:, 0] = (1.0, 0.0, 0.0)
+    basis = np.empty((moment_nm.shape[0], len(_BASIS), 3))
+    basis[:, 0] = _X_AXIS
     basis[:, 1] = shoulder_line
-    basis[:, 2] = forward
+    basis[:, 2] = forward = cross(trunk_axis, shoulder_line)  # a = t x l
     basis[:, 3] = disc_shear_axis
     basis[:, 4] = disc_compression_axis
     basis[:, 5:] = elbow_axes(arm_dir[:, 0::2], arm_dir[:, 1::2], shoulder_line, forward)
-    # the products summed x + y + z, in that order, as vec.dot does
-    product = moment_nm[:, _ENTRY_JOINT] * (_ENTRY_WEIGHTS @ basis)
-    demand = product[..., 0] + product[..., 1] + product[..., 2]
+    # the products summed x + y + z, in that order, as vec.dot does, then signed (exact)
+    product = moment_nm[:, _ENTRY_JOINT] * basis[:, _ENTRY_AXIS]
+    demand = (product[..., 0] + product[..., 1] + product[..., 2]) * _ENTRY_SIGN
     demand[np.abs(demand) < K.STRENGTH_ZERO_DEMAND_NM] = 0.0
-    angle = np.full((n_tasks, len(ENTRIES)), np.nan)
-    angle[:, :_LEGS] = leg_deg @ _LEG_ANGLE + flexion_deg[:, None] * _FLEXION_ANGLE + _ANGLE_OFFSET
+    # the offsets' NaN makes every entry past the legs' NaN
+    angle = leg_deg @ _LEG_ANGLE + flexion_deg[:, None] * _FLEXION_ANGLE + _ANGLE_OFFSET
     return Demands(demand_nm=demand, angle_deg=angle, negative=demand < 0.0)
 
 
@@ -295,10 +313,10 @@ def verdict_codes(
     """Indices into VERDICTS: 0 at or above the design limit, 1 between the limits (the
     upper one included), 2 below the upper limit; -1 where the percent is NaN. The limits
     broadcast against ``percent_capable``."""
-    # NaN compares False throughout: 2 + 0 + 0 = 2, then -1 for NaN
-    code = 2 - (percent_capable >= upper_pct) - (percent_capable >= design_pct).astype(np.int8)
-    out: np.ndarray = np.where(percent_capable == percent_capable, code, -1).astype(np.int8)
-    return out
+    # NaN compares False: 0 + 0, then -1
+    code = np.add(percent_capable < design_pct, percent_capable < upper_pct, dtype=np.int8)
+    code -= np.isnan(percent_capable)
+    return code
 
 
 def _option_arrays(
@@ -342,15 +360,22 @@ def assess(
     default: age group 18-25, no tables, NIOSH limits).
     """
     n = d.demand_nm.shape[0]
-    opts: list[StrengthOptions | None] = (
-        list(options) if isinstance(options, list | tuple) else [options] * n  # type: ignore[list-item]
-    )
-    if len(opts) != n or len(sex) != n:
-        raise ValueError(f"{n} tasks, {len(sex)} sexes and {len(opts)} options")
-    group, limits, requested = _option_arrays(opts, sex, n)
+    if len(sex) != n:
+        raise ValueError(f"{n} tasks and {len(sex)} sexes")
+    if options is None:  # every default (the usual case)
+        group = np.array([_DEFAULT_GROUP[s] for s in sex], dtype=np.intp)
+        limits = np.array([DEFAULT_LIMITS_PCT[s] for s in sex], dtype=float).reshape(n, 2)
+        requested = None
+    else:
+        opts = list(options) if isinstance(options, list | tuple) else [options] * n
+        if len(opts) != n:
+            raise ValueError(f"{n} tasks and {len(opts)} options")
+        group, limits, requested = _option_arrays(opts, sex, n)
     sign = d.negative.astype(np.intp)  # (n, entries): 1 selects the second direction
-    coef = _SIGNED_COEFFICIENTS[group[:, None], _COLUMNS, sign]  # (n, entries, [c1, c2, c3, cv])
+    # (n, entries, [c1, c2, c3, cv, source, direction])
+    coef = _SIGNED_COEFFICIENTS[group[:, None], _COLUMNS, sign]
     c1, c2, c3, cv = coef[..., 0], coef[..., 1], coef[..., 2], coef[..., 3]
+    source = coef[..., 4].astype(np.int8)
 
     # The default curves: T = c1 m g H cos(c2 (theta - c3)), zero past a quarter period
     # (NaN for the entries without a curve: their c1 is NaN).
@@ -359,7 +384,6 @@ def assess(
     mean = c1 * (mass_kg * K.G_M_PER_S2 * stature_m)[:, None] * np.cos(phase)
     mean[out_of_range] = 0.0
     sd = cv * mean
-    source = np.where(c1 == c1, _DEFAULT_SOURCE, _NO_SOURCE)  # c1 == c1: not NaN
 
     if requested is not None:  # the request's tables replace the default for their direction
         req = requested[np.arange(n)[:, None], _KEY[_COLUMNS, sign]]  # (n, entries, 2)
@@ -377,7 +401,7 @@ def assess(
     percent[out_of_range] = 0.0
     design, upper = limits[:, 0], limits[:, 1]
     return Strength(
-        direction=d.direction,
+        direction=coef[..., 5].astype(np.intp),
         angle_deg=d.angle_deg,
         demand_nm=d.demand_nm,
         mean_nm=mean,
@@ -393,7 +417,7 @@ def assess(
 
 
 _QUARTER_PERIOD = 0.5 * math.pi
-_DEFAULT_SOURCE, _REQUEST_SOURCE, _NO_SOURCE = (np.int8(k) for k in (0, 1, -1))
+_REQUEST_SOURCE = np.int8(SOURCES.index("request"))
 
 
 # -- the warnings' text (encode builds them) ------------------------------------------------

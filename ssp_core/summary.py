@@ -59,26 +59,27 @@ def summarize(
     """
     l4l5_governs = l4l5_compression_n > l5s1_compression_n  # NaN compares False: L5/S1
     compression = np.where(l4l5_governs, l4l5_compression_n, l5s1_compression_n)
-    c_verdict = verdict_codes(compression, action_n, maximum_n).astype(np.int8)
+    c_verdict = verdict_codes(compression, action_n, maximum_n)
 
-    # The weakest joint: the least percent capable, the first in ENTRIES on a tie.
-    filled = np.where(percent_capable == percent_capable, percent_capable, np.inf)  # NaN: inf
-    weakest = filled.argmin(axis=1)
-    least = filled.min(axis=1)
-    any_pct = least < np.inf
-    weakest_pct = np.where(any_pct, least, np.nan)
+    # The weakest joint: the least percent capable (fmin passes over NaN; NaN where every
+    # entry is NaN), the first in ENTRIES that has it on a tie.
+    weakest_pct = np.fmin.reduce(percent_capable, axis=1)
+    weakest = (percent_capable == weakest_pct[:, None]).argmax(axis=1)
+    any_pct = weakest_pct == weakest_pct
     s_verdict = strength_verdict_codes(weakest_pct, design_pct, upper_pct)
 
-    levels = np.empty((compression.shape[0], len(CRITERIA)), dtype=np.int8)
-    # an L4/L5 solution beyond the muscles' capacity is unacceptable, whatever its value
-    levels[:, 0] = np.where(exceeds_capacity, 2, np.maximum(c_verdict, 0))
-    levels[:, 1] = np.maximum(s_verdict, 0)  # no percent capable: strength does not count
-    levels[:, 2] = balance_status
     n = compression.shape[0]
+    levels = np.empty((n, len(CRITERIA)), dtype=np.int8)
+    # an L4/L5 solution beyond the muscles' capacity is unacceptable, whatever its value
+    levels[:, 0] = np.where(exceeds_capacity, 2, c_verdict)
+    levels[:, 1] = s_verdict
+    levels[:, 2] = balance_status
     fatigue = np.full(n, -1, np.int8) if fatigue_verdict is None else fatigue_verdict
-    levels[:, 3] = np.maximum(fatigue, 0)  # §19.8: the verdict's index is its level
+    levels[:, 3] = fatigue
+    np.maximum(levels, 0, out=levels)  # -1 (no verdict: NaN, no percent, no fatigue): 0
     status = levels.max(axis=1)
-    limiting = np.where(status > 0, np.argmax(levels == status[:, None], axis=1), -1)
+    limiting = levels.argmax(axis=1).astype(np.int8)  # the first criterion at the status
+    limiting[status == 0] = -1
     return Summary(
         compression_n=compression,
         compression_model=l4l5_governs.astype(np.int8),
@@ -88,7 +89,7 @@ def summarize(
         strength_verdict=s_verdict,
         balance=np.asarray(balance_status, dtype=np.int8),
         status=status,
-        limiting=limiting.astype(np.int8),
+        limiting=limiting,
         levels=levels,
         fatigue=np.asarray(fatigue, dtype=np.int8),
     )
