@@ -367,7 +367,9 @@ def assess(
         limits = np.array([DEFAULT_LIMITS_PCT[s] for s in sex], dtype=float).reshape(n, 2)
         requested = None
     else:
-        opts = list(options) if isinstance(options, list | tuple) else [options] * n
+        opts: list[StrengthOptions | None] = (
+            list(options) if isinstance(options, list | tuple) else [options] * n  # type: ignore[list-item]
+        )
         if len(opts) != n:
             raise ValueError(f"{n} tasks and {len(opts)} options")
         group, limits, requested = _option_arrays(opts, sex, n)
