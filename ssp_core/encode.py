@@ -282,34 +282,30 @@ _SOURCE_NAMES = (*strength_mod.SOURCES, None)
 _ENTRY_NAMES = strength_mod.ENTRIES
 
 
-def _null_rows(rows: list[list[float]]) -> list[list[float | None]]:
-    return [[v if v == v else None for v in row] for row in rows]  # v != v: NaN
-
-
 def _strength(s: Strength, demand: list[list[float]]) -> list[dict[str, dict[str, Any]]]:
     """Every task's ``strength`` object: {entry: {direction, angle_deg, demand_nm, mean_nm,
-    sd_nm, percent_capable, verdict, source}}, null where no value applies."""
-    names = [[strength_mod.DIRECTIONS[k] for k in row] for row in s.direction.tolist()]
-    angle, mean, sd, pct = (
-        _null_rows(x.tolist()) for x in (s.angle_deg, s.mean_nm, s.sd_nm, s.percent_capable)
-    )
-    verdict = [[_STRENGTH_VERDICT_NAMES[k] for k in row] for row in s.verdict.tolist()]
-    source = [[_SOURCE_NAMES[k] for k in row] for row in s.source.tolist()]
+    sd_nm, percent_capable, verdict, source}}, null where no value applies (NaN != NaN)."""
+    direction, angle, mean, sd, pct, verdict, source = (
+        x.tolist()
+        for x in (s.direction, s.angle_deg, s.mean_nm, s.sd_nm, s.percent_capable, s.verdict,
+                  s.source)
+    )  # fmt: skip
+    names, verdicts, sources = strength_mod.DIRECTIONS, _STRENGTH_VERDICT_NAMES, _SOURCE_NAMES
     return [
         {
             e: {
-                "direction": r[0],
-                "angle_deg": r[1],
-                "demand_nm": r[2],
-                "mean_nm": r[3],
-                "sd_nm": r[4],
-                "percent_capable": r[5],
-                "verdict": r[6],
-                "source": r[7],
+                "direction": names[d],
+                "angle_deg": an if an == an else None,
+                "demand_nm": dm,
+                "mean_nm": mn if mn == mn else None,
+                "sd_nm": sn if sn == sn else None,
+                "percent_capable": pc if pc == pc else None,
+                "verdict": verdicts[v],
+                "source": sources[src],
             }
-            for e, r in zip(_ENTRY_NAMES, zip(*row, strict=True), strict=True)
+            for e, d, an, dm, mn, sn, pc, v, src in zip(_ENTRY_NAMES, *task, strict=True)
         }
-        for row in zip(names, angle, demand, mean, sd, pct, verdict, source, strict=True)
+        for task in zip(direction, angle, demand, mean, sd, pct, verdict, source, strict=True)
     ]
 
 
