@@ -297,9 +297,9 @@ def demands(
     basis[:, 3] = disc_shear_axis
     basis[:, 4] = disc_compression_axis
     basis[:, 5:] = elbow_axes(arm_dir[:, 0::2], arm_dir[:, 1::2], shoulder_line, forward)
-    # the products summed x + y + z, in that order, as vec.dot does, then signed (exact)
-    product = moment_nm[:, _ENTRY_JOINT] * basis[:, _ENTRY_AXIS]
-    demand = (product[..., 0] + product[..., 1] + product[..., 2]) * _ENTRY_SIGN
+    # M . axis summed x + y + z, in that order, as vec.dot does (np.vecdot), then signed
+    # (exactly: a sign commutes with the rounding)
+    demand = np.vecdot(moment_nm[:, _ENTRY_JOINT], basis[:, _ENTRY_AXIS]) * _ENTRY_SIGN
     demand[np.abs(demand) < K.STRENGTH_ZERO_DEMAND_NM] = 0.0
     # the offsets' NaN makes every entry past the legs' NaN
     angle = leg_deg @ _LEG_ANGLE + flexion_deg[:, None] * _FLEXION_ANGLE + _ANGLE_OFFSET
