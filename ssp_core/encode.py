@@ -14,7 +14,7 @@ import functools
 import math
 import operator
 import typing
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -282,7 +282,7 @@ _SOURCE_NAMES = (*strength_mod.SOURCES, None)
 _ENTRY_NAMES = strength_mod.ENTRIES
 
 
-def _strength(s: Strength, demand: list[list[float]]) -> list[dict[str, dict[str, Any]]]:
+def _strength(s: Strength, demand: list[list[float]]) -> Iterator[dict[str, dict[str, Any]]]:
     """Every task's ``strength`` object: {entry: {direction, angle_deg, demand_nm, mean_nm,
     sd_nm, percent_capable, verdict, source}}, null where no value applies (NaN != NaN)."""
     direction, angle, mean, sd, pct, verdict, source = (
@@ -291,7 +291,7 @@ def _strength(s: Strength, demand: list[list[float]]) -> list[dict[str, dict[str
                   s.source)
     )  # fmt: skip
     names, verdicts, sources = strength_mod.DIRECTIONS, _STRENGTH_VERDICT_NAMES, _SOURCE_NAMES
-    return [
+    return (
         {
             e: {
                 "direction": names[d],
@@ -306,7 +306,7 @@ def _strength(s: Strength, demand: list[list[float]]) -> list[dict[str, dict[str
             for e, d, an, dm, mn, sn, pc, v, src in zip(_ENTRY_NAMES, *task, strict=True)
         }
         for task in zip(direction, angle, demand, mean, sd, pct, verdict, source, strict=True)
-    ]
+    )
 
 
 def _summaries(s: Summary) -> list[dict[str, Any]]:
@@ -343,12 +343,12 @@ def _summaries(s: Summary) -> list[dict[str, Any]]:
 def strength_json(s: Strength, i: int = 0) -> dict[str, dict[str, Any]]:
     """Task ``i``'s ``strength`` object (the values as computed: no round-off rule)."""
     one = s if len(s.demand_nm) == 1 else take(s, i)
-    return _strength(one, one.demand_nm.tolist())[0]
+    return next(_strength(one, one.demand_nm.tolist()))
 
 
 def strengths_json(s: Strength) -> list[dict[str, dict[str, Any]]]:
     """Every task's ``strength`` object (the values as computed: no round-off rule)."""
-    return _strength(s, s.demand_nm.tolist())
+    return list(_strength(s, s.demand_nm.tolist()))
 
 
 def summary_json(s: Summary, i: int = 0) -> dict[str, Any]:
@@ -394,6 +394,13 @@ def unchecked_warning(unchecked: np.ndarray) -> dict[str, str]:
 
 def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
     """Every task's analysis in the JSON shape, or its error, in order."""
+    return list(iter_analyses(a))
+
+
+def iter_analyses(a: Analyses) -> Iterator[dict[str, Any] | InvalidInput]:
+    """:func:`analyses` one task at a time: a caller that writes each answer out before
+    it takes the next holds one task's objects at a time, not the batch's (a batch of
+    1000 analyses is ~60 MB of Python objects)."""
     cut, layout, thresholds_a, _ = _cut(a)
     fields, thresholds = _per_task(cut, layout), thresholds_a.tolist()
     # the L5/S1 fields not under the round-off rule (the disc tilt), as lists
@@ -423,17 +430,16 @@ def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
     margin_l, friction_l = fields["balance.margin_m"], fields["balance.friction_required"]
     res_F, res_M = a.max_force_residual_n.tolist(), a.max_moment_residual_nm.tolist()
     flags = a.warnings.tolist()
-    strengths = _strength(a.strength, demands)
+    strengths = _strength(a.strength, demands)  # one task's object at a time
     summaries = _summaries(a.summary)
     sagittal = a.sagittal_warning.tolist()
     from_landmarks = a.landmark_fit.from_landmarks.tolist()
     out_of_range = typing.cast(list[bool], a.strength.out_of_range.any(axis=1).tolist())
     unchecked = typing.cast(list[bool], a.strength.unchecked.any(axis=1).tolist())
 
-    out: list[dict[str, Any] | InvalidInput] = []
-    for i, error in enumerate(a.errors):
+    for i, (error, strength) in enumerate(zip(a.errors, strengths, strict=True)):
         if error is not None:
-            out.append(error)
+            yield error
             continue
         share = dict(zip(SIDES, shares[i], strict=True))
         length = thresholds[i][LENGTH]
@@ -493,15 +499,14 @@ def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
                 "max_force_residual_n": res_F[i],
                 "max_moment_residual_nm": res_M[i],
             },
-            "strength": strengths[i],
+            "strength": strength,
             "summary": summaries[i],
             "warnings": warnings,
         }
         if from_landmarks[i]:
             _add_landmark_parts(item, a, i)
         _add_task_parts(item, a, i)
-        out.append(item)
-    return out
+        yield item
 
 
 def _add_task_parts(item: dict[str, Any], a: Analyses, i: int) -> None:

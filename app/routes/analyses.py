@@ -75,16 +75,17 @@ def batch_chunk(
     items go out and bytes come back.
     """
     r = ssp_core.analyze_items(items)
-    results = ssp_core.encode.analyses(r.analyses) if r.analyses is not None else []
-    result_of = dict(zip(r.rows, results, strict=True))
+    # each answer written out before the next is built: one task's objects at a time
+    results = iter(()) if r.analyses is None else ssp_core.encode.iter_analyses(r.analyses)
+    analysed = dict.fromkeys(r.rows)  # the items analysed, in order: results follows them
     parts: list[tuple[bool, bytes]] = []
     for k in range(r.count):
         i = offset + k
+        result = next(results) if k in analysed else None
         error = r.errors.get(k)
         if error is not None:
             parts.append((False, _item_error(i, error)))
             continue
-        result = result_of[k]
         body = orjson.dumps(result if fields is None else selection.prune(result, fields))  # type: ignore[arg-type]
         parts.append((True, b'{"index":%d,"result":%b}' % (i, body)))
     return parts
