@@ -23,6 +23,7 @@ The analysis of the motion is not computed here: it is whatever ``POST /v1/motio
 
 from __future__ import annotations
 
+import copy
 import functools
 import math
 from collections.abc import Mapping
@@ -264,12 +265,14 @@ def segment_angles(p: Posture) -> np.ndarray:
 
 
 def _segment(phi_deg: float) -> dict[str, float]:
-    r = math.radians(phi_deg)
-    c, s = math.cos(r), math.sin(r)
-    return {
-        "vertical_deg": math.degrees(math.atan2(s, abs(c))),
-        "horizontal_deg": 90.0 if c >= 0.0 else -90.0,
-    }
+    """§3's (vertical, horizontal) of a sagittal segment at angle φ from the forward
+    horizontal, in degrees without a round trip through sin and cos (which turned a given
+    -60 into -59.99999999999999): forward (|φ| <= 90, wrapped) φ itself at horizontal 90,
+    else its reflection ±180 - φ at horizontal -90."""
+    w = phi_deg if -180.0 < phi_deg <= 180.0 else _wrap_deg(phi_deg)  # (wrapping rounds)
+    if abs(w) <= 90.0:
+        return {"vertical_deg": w, "horizontal_deg": 90.0}
+    return {"vertical_deg": math.copysign(180.0, w) - w, "horizontal_deg": -90.0}
 
 
 def _clamp(x: float, rng: tuple[float, float]) -> float:
@@ -1329,6 +1332,9 @@ def _wrap_rad(x: np.ndarray) -> np.ndarray:
 @dataclass
 class BoundaryResult:
     q_deg: np.ndarray
+    #: the §3 posture (JSON shape): a given one exactly as the request gave it, a predicted
+    #: one from q_deg
+    posture: dict[str, Any]
     source: str
     grip_m: tuple[float, float]
     static_criterion: float
@@ -1430,6 +1436,7 @@ def _boundary(
         q_deg = segment_angles(spec.posture)
         _check_boundary(body, q_deg, st, f"/lift/{which}/posture", 1e-9)
         source = "given"
+        posture = spec.posture.model_dump(mode="json")
     else:
         assert spec.grip_m is not None
         y, z = spec.grip_m
@@ -1459,9 +1466,11 @@ def _boundary(
         q_deg = found[0]
         _check_boundary(body, q_deg, st, pointer, 1e-6)
         source = "predicted"
+        posture = posture_of(q_deg)
     pt = _static(body, np.radians(q_deg)[None])
     return BoundaryResult(
         q_deg=q_deg,
+        posture=posture,
         source=source,
         grip_m=(float(pt.grip_m[0, 0]), float(pt.grip_m[0, 1])),
         static_criterion=float(_criterion(pt)[0]),
@@ -1610,13 +1619,17 @@ def _predict(req: PredictRequest) -> Prediction:
     n_h, n, s_frames = frame_points(req)
     bs = Basis.at(s_frames, st.terms)
     q_frames = np.degrees(prob.trajectory(c[None], bs)[0][0])
-    # the boundary frames are the boundary postures exactly (p, b_k vanish there)
-    q_frames[s_frames == 0.0] = start.q_deg
-    q_frames[s_frames == 1.0] = end.q_deg
+    # the boundary frames are the boundary postures exactly (p, b_k vanish there): a given
+    # one as the request gave it
     half = req.lift.load.mass_kg / 2.0
     frames = [
-        {"posture": posture_of(qf), "held_mass_kg": {"right": half, "left": half}}
-        for qf in q_frames
+        {
+            "posture": copy.deepcopy(
+                start.posture if s == 0.0 else end.posture if s == 1.0 else posture_of(qf)
+            ),
+            "held_mass_kg": {"right": half, "left": half},
+        }
+        for s, qf in zip(s_frames.tolist(), q_frames, strict=True)
     ]
     motion: dict[str, Any] = {"subject": req.subject.model_dump(mode="json", exclude_none=True)}
     if req.options is not None:
@@ -1671,7 +1684,7 @@ def _predict(req: PredictRequest) -> Prediction:
 
     def bound(b: BoundaryResult) -> dict[str, Any]:
         return {
-            "posture": posture_of(b.q_deg),
+            "posture": copy.deepcopy(b.posture),
             "source": b.source,
             "grip_m": list(b.grip_m),
             "q_deg": [float(v) for v in b.q_deg],

@@ -162,19 +162,42 @@ def test_optima_properties(client: TestClient, optima: dict[str, dict[str, Any]]
             assert frame["posture"]["right"] == frame["posture"]["left"]
 
 
-def test_given_boundary_postures_are_the_frames(optima: dict[str, dict[str, Any]]) -> None:
-    """A given boundary posture comes back as it was given (1e-9 deg)."""
+def _leaves(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        out.update(_leaves(v, f"{prefix}/{k}") if isinstance(v, dict) else {f"{prefix}/{k}": v})
+    return out
+
+
+def test_given_boundary_postures_come_back_as_given(optima: dict[str, dict[str, Any]]) -> None:
+    """A given boundary posture comes back exactly as it was given, in the answer's
+    boundaries and in every still frame at its end: not through a round trip of sin and cos
+    (which turned WE9's forearm at -60 deg into -59.99999999999999)."""
     answer, req = optima["WE9"], PREDICTIONS["WE9"]["request"]
-    for which, k in (("start", 0), ("end", -1)):
-        given_p = req["lift"][which]["posture"]
-        got = answer["motion"]["frames"][k]["posture"]
-        for side in ("right", "left"):
-            for seg in ("upper_arm", "forearm"):
-                for key in ("vertical_deg", "horizontal_deg"):
-                    assert abs(got[side][seg][key] - given_p[side][seg][key]) <= 1e-9
-            for key in ("upper_leg_deg", "lower_leg_deg"):
-                assert abs(got[side][key] - given_p[side][key]) <= 1e-9
-        assert abs(got["trunk"]["flexion_deg"] - given_p["trunk"]["flexion_deg"]) <= 1e-9
+    first, last = answer["prediction"]["lift_frames"]
+    frames = answer["motion"]["frames"]
+    for which, span in (("start", range(first + 1)), ("end", range(last, len(frames)))):
+        given_p = _leaves(req["lift"][which]["posture"])
+        for k, posture in [
+            ("boundaries", answer["prediction"]["boundaries"][which]["posture"]),
+            *((f"frame {k}", frames[k]["posture"]) for k in span),
+        ]:
+            got = _leaves(posture)
+            assert {key: got[key] for key in given_p} == given_p, k
+
+
+def test_a_sagittal_segment_keeps_its_angle_exactly() -> None:
+    """posture_of(q) gives a forward segment's angle back bit for bit, and a backward one
+    as its reflection at horizontal -90 (the same direction)."""
+    for phi in (-90.0, -60.0, -0.1, 0.0, 12.3456789, 75.0, 90.0):
+        seg = P.posture_of(np.array([90.0, 90.0, 90.0, phi, phi]))["right"]["upper_arm"]
+        assert seg == {"vertical_deg": phi, "horizontal_deg": 90.0}
+    for phi, vertical in ((120.0, 60.0), (-120.0, -60.0), (180.0, 0.0), (-150.0, -30.0)):
+        seg = P.posture_of(np.array([90.0, 90.0, 90.0, phi, phi]))["right"]["forearm"]
+        assert seg == {"vertical_deg": vertical, "horizontal_deg": -90.0}
+        r = math.radians(phi)
+        back = math.degrees(math.atan2(math.sin(r), -math.cos(r)))  # the same direction
+        assert abs(back - vertical) <= 1e-12
 
 
 coefficient = st.floats(-0.15, 0.15, allow_nan=False)
