@@ -58,6 +58,12 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
     full = analyze(task)
     post = inp.posture
     strengths_json, summary_json = _json_of_stages()
+    # the disc axes: the link model's (before it carried them, the strength stage's own)
+    disc = (
+        (link.disc_compression_axis, link.disc_shear_axis)
+        if hasattr(link, "disc_shear_axis")
+        else strength_mod.disc_axes(link.pelvic_rotation_deg)  # type: ignore[attr-defined]
+    )
 
     def run() -> Any:
         d = strength_mod.demands(
@@ -67,7 +73,7 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
             post.arm_dir,
             link.trunk_axis,
             link.shoulder_line,
-            *strength_mod.disc_axes(link.pelvic_rotation_deg),
+            *disc,
         )
         s = strength_mod.assess(d, (task.subject.sex,), inp.bodies.mass_kg, inp.bodies.stature_m)
         summ = summary_mod.summarize(

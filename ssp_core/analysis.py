@@ -381,7 +381,8 @@ def _analyze_chunk(inp: Inputs, search: bool) -> Analyses:
     l5 = chaffin.solve(  # §6
         F5,
         M5,
-        link.pelvic_rotation_deg,
+        link.disc_tilt_rad,
+        link.disc_compression_axis,
         st.joint("hip_center")[1][:, 0],
         chaffin.hip_flexion_deg(0.5 * (leg[:, 0] + leg[:, 2]), post.flexion_deg),
     )
@@ -400,7 +401,8 @@ def _analyze_chunk(inp: Inputs, search: bool) -> Analyses:
         post.arm_dir,
         link.trunk_axis,
         link.shoulder_line,
-        *strength_mod.disc_axes(link.pelvic_rotation_deg),
+        link.disc_compression_axis,
+        link.disc_shear_axis,
     )
     strength = strength_mod.assess(  # §15
         demands, sexes, bodies.mass_kg, bodies.stature_m, _strength_options(inp)

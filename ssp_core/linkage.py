@@ -158,6 +158,10 @@ class Linkage(NamedTuple):
     trunk_axis: np.ndarray  # t, (n, 3)
     shoulder_line: np.ndarray  # l, (n, 3)
     pelvic_rotation_deg: np.ndarray  # rho, (n,)
+    # the L5/S1 disc (docs/model.md §6), for the back model and the torso's strength
+    disc_tilt_rad: np.ndarray  # beta = 40 deg + rho, (n,)
+    disc_compression_axis: np.ndarray  # n = (0, sin beta, cos beta), (n, 3)
+    disc_shear_axis: np.ndarray  # s = (0, cos beta, -sin beta), (n, 3)
 
     def point(self, name: str) -> np.ndarray:
         """One point of every task, (n, 3)."""
@@ -179,6 +183,19 @@ def pelvic_rotation_deg(flexion_deg: np.ndarray) -> np.ndarray:
     return K.PELVIS_ROTATION_PER_FLEXION * smooth_ramp(
         phi - K.PELVIS_FREE_FLEXION_DEG, K.PELVIS_BLEND_HALF_WIDTH_DEG
     )
+
+
+def disc_axes(pelvic_rotation_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The L5/S1 disc's tilt beta = 40 deg + rho (radians, (n,)), its compression axis n
+    and anterior shear axis s (docs/model.md §6), each (n, 3), from the pelvic rotation
+    rho (degrees)."""
+    beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
+    sb, cb = np.sin(beta), np.cos(beta)
+    axes = np.zeros((2, *beta.shape, 3))  # n = (0, sin, cos), s = (0, cos, -sin)
+    axes[0, ..., 1] = axes[1, ..., 2] = sb
+    axes[0, ..., 2] = axes[1, ..., 1] = cb
+    axes[1, ..., 2] *= -1.0
+    return beta, axes[0], axes[1]
 
 
 def build(bodies: Bodies, p: PostureArrays) -> Linkage:
@@ -211,10 +228,14 @@ def build(bodies: Bodies, p: PostureArrays) -> Linkage:
 
     coms = COM_MATRIX @ pts
     coms[:, _FEET] += (H[:, None] * _FOOT_OFFSET)[:, None, :]
+    beta, disc_n, disc_s = disc_axes(rho)
     return Linkage(
         points=pts,
         coms=coms,
         trunk_axis=t,
         shoulder_line=line,
         pelvic_rotation_deg=rho,
+        disc_tilt_rad=beta,
+        disc_compression_axis=disc_n,
+        disc_shear_axis=disc_s,
     )

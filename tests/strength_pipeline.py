@@ -47,7 +47,8 @@ def task_demands(inp: Any, link: linkage.Linkage, st: statics.Statics) -> streng
         p.arm_dir,
         link.trunk_axis,
         link.shoulder_line,
-        *strength.disc_axes(link.pelvic_rotation_deg),
+        link.disc_compression_axis,
+        link.disc_shear_axis,
     )
 
 

@@ -306,7 +306,7 @@ def test_zero_demand_takes_the_first_direction() -> None:
     rep = lambda a: np.repeat(a, 2, axis=0)  # noqa: E731
     d = strength.demands(
         moment, rep(p.leg_deg), rep(p.flexion_deg), rep(p.arm_dir), rep(link.trunk_axis),
-        rep(link.shoulder_line), *strength.disc_axes(rep(link.pelvic_rotation_deg)),
+        rep(link.shoulder_line), rep(link.disc_compression_axis), rep(link.disc_shear_axis),
     )  # fmt: skip
     first = [DIRECTIONS.index(strength.ENTRY_DIRECTIONS[e][0]) for e in ENTRIES]
     assert d.direction[0].tolist() == first

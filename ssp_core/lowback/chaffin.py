@@ -40,16 +40,18 @@ def hip_flexion_deg(mean_upper_leg_deg: np.ndarray, trunk_flexion_deg: np.ndarra
 def solve(
     force_n: np.ndarray,
     moment_nm: np.ndarray,
-    pelvic_rotation_deg: np.ndarray,
+    disc_tilt_rad: np.ndarray,
+    disc_compression_axis: np.ndarray,
     hip_moment_x_nm: np.ndarray,
     hip_flexion: np.ndarray,
 ) -> L5S1:
-    """Chaffin's model from the L5/S1 load (F, M: §1 convention, (n, 3)) and the hip-centre
-    load's X moment (N·m); angles in degrees."""
-    beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
-    sb, cb = np.sin(beta), np.cos(beta)
+    """Chaffin's model from the L5/S1 load (F, M: §1 convention, (n, 3)), the disc's tilt
+    beta (radians) and compression axis n = (0, sin beta, cos beta) (linkage.disc_axes:
+    the link model derives them once, for this model and the torso's strength) and the
+    hip-centre load's X moment (N·m); the hip flexion in degrees."""
     # disc axes in the sagittal plane: compression n = (0, sin, cos) (up and forward),
     # anterior shear s = (0, cos, -sin)
+    sb, cb = disc_compression_axis[:, 1], disc_compression_axis[:, 2]
     Fy, Fz, My, Mz = force_n[:, 1], force_n[:, 2], moment_nm[:, 1], moment_nm[:, 2]
     E = -moment_nm[:, 0]  # extension demand
 
@@ -82,5 +84,5 @@ def solve(
         extension_moment_nm=E,
         lateral_bending_moment_nm=My * cb - Mz * sb,
         twisting_moment_nm=My * sb + Mz * cb,
-        disc_tilt_deg=np.degrees(beta),
+        disc_tilt_deg=np.degrees(disc_tilt_rad),
     )
