@@ -17,6 +17,7 @@ The result is a :class:`~ssp_core.results.Strength`; its JSON shape is built by
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -160,19 +161,11 @@ class Demands:
         return out
 
 
-def disc_axes(pelvic_rotation_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The L5/S1 disc's compression axis n and anterior shear axis s (docs/model.md §6),
-    each (n, 3), from the pelvic rotation rho (degrees): tilt beta = 40 deg + rho."""
-    beta = np.radians(K.DISC_TILT_STANDING_DEG + pelvic_rotation_deg)
-    sb, cb = np.sin(beta), np.cos(beta)
-    axes = np.zeros((2, *beta.shape, 3))  # n = (0, sin, cos), s = (0, cos, -sin)
-    axes[0, ..., 1] = axes[1, ..., 2] = sb
-    axes[0, ..., 2] = axes[1, ..., 1] = cb
-    axes[1, ..., 2] *= -1.0
-    return axes[0], axes[1]
-
-
-_HINGE_COS = tuple(math.cos(math.radians(x)) for x in K.ELBOW_HINGE_INCLUDED_RANGE_DEG)
+_HINGE_LOW, _HINGE_HIGH = K.ELBOW_HINGE_INCLUDED_RANGE_DEG
+if _HINGE_LOW + _HINGE_HIGH != 180.0:  # elbow_axes tests |cos| against one bound
+    raise ValueError(f"the elbow's hinge band {K.ELBOW_HINGE_INCLUDED_RANGE_DEG} deg must be "
+                     "symmetric about 90 deg")  # fmt: skip
+_HINGE_COS = math.cos(math.radians(_HINGE_LOW))
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -206,9 +199,10 @@ def elbow_axes(
     upper arm, or, for an upper arm within 5.7 deg of the line of l (that vector shorter
     than 0.1), +a (right) / -a (left) made perpendicular to it. The first fallback is
     continuous in the arm's direction."""
-    # included angle between elbow -> shoulder (-u_upper) and elbow -> grip (u_fore)
-    cos_included = -_dot(upper_arm, forearm)
-    hinge = (cos_included < _HINGE_COS[0]) & (cos_included > _HINGE_COS[1])
+    # included angle between elbow -> shoulder (-u_upper) and elbow -> grip (u_fore) within
+    # 10..170 deg: its cosine -u_upper . u_fore strictly between cos 170 = -cos 10 and cos 10
+    # (the range is symmetric, so |u_upper . u_fore| < cos 10; NaN compares False)
+    hinge = np.abs(_dot(upper_arm, forearm)) < _HINGE_COS
     bent = np.count_nonzero(hinge)  # (count_nonzero costs a third of .all() on two elbows)
     if bent == hinge.size:  # every elbow bent (the usual case): no fallback to compute
         n = cross(upper_arm, forearm)  # |n| = sin(included) >= sin(10 deg)
@@ -288,7 +282,7 @@ def demands(
     linkage.LEG_SEGMENTS order (degrees); ``flexion_deg`` (n,) the trunk flexion f;
     ``arm_dir`` (n, 4, 3) the arm segments' unit vectors in linkage.ARM_SEGMENTS order;
     ``trunk_axis`` t and ``shoulder_line`` l (n, 3) of §3; the L5/S1 disc axes n and s
-    (n, 3) of §6 (:func:`disc_axes`).
+    (n, 3) of §6 (linkage.disc_axes).
     """
     basis = np.empty((moment_nm.shape[0], len(_BASIS), 3))
     basis[:, 0] = _X_AXIS
@@ -310,12 +304,15 @@ def demands(
 def verdict_codes(
     percent_capable: np.ndarray, design_pct: np.ndarray, upper_pct: np.ndarray
 ) -> np.ndarray:
-    """Indices into VERDICTS: 0 at or above the design limit, 1 between the limits (the
-    upper one included), 2 below the upper limit; -1 where the percent is NaN. The limits
-    broadcast against ``percent_capable``."""
-    # NaN compares False: 0 + 0, then -1
-    code = np.add(percent_capable < design_pct, percent_capable < upper_pct, dtype=np.int8)
-    code -= np.isnan(percent_capable)
+    """Indices into VERDICTS (int8): 0 at or above the design limit, 1 between the limits
+    (the upper one included), 2 below the upper limit; -1 where the percent is NaN. The
+    limits broadcast against ``percent_capable``."""
+    # NaN compares False: 0 + 0, then -1 (booleans viewed as int8: a bool is one byte, 0
+    # or 1, and int8 arithmetic skips the casts of np.add(..., dtype=np.int8))
+    code: np.ndarray = (percent_capable < design_pct).view(np.int8) + (
+        percent_capable < upper_pct
+    ).view(np.int8)
+    code -= np.isnan(percent_capable).view(np.int8)
     return code
 
 
@@ -346,6 +343,25 @@ def _option_arrays(
     return group_a, limits_a, requested
 
 
+def _defaults(sex: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Every task's default curves' row of _COEFFICIENTS (n,) and its limits (n, 2)."""
+    group = np.array([_DEFAULT_GROUP[s] for s in sex], dtype=np.intp).reshape(len(sex))
+    limits = np.array([DEFAULT_LIMITS_PCT[s] for s in sex], dtype=float).reshape(len(sex), 2)
+    return group, limits
+
+
+# a few tasks' defaults (a single analysis, a motion's chunk) are remembered: two arrays
+# from lists cost ~3 µs of each analysis; read-only, as they are shared between answers
+_REMEMBERED = 16
+
+
+@functools.lru_cache(maxsize=256)
+def _remembered(sex: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    group, limits = _defaults(sex)
+    group.flags.writeable = limits.flags.writeable = False
+    return group, limits
+
+
 def assess(
     d: Demands,
     sex: Sequence[str],
@@ -363,8 +379,7 @@ def assess(
     if len(sex) != n:
         raise ValueError(f"{n} tasks and {len(sex)} sexes")
     if options is None:  # every default (the usual case)
-        group = np.array([_DEFAULT_GROUP[s] for s in sex], dtype=np.intp)
-        limits = np.array([DEFAULT_LIMITS_PCT[s] for s in sex], dtype=float).reshape(n, 2)
+        group, limits = _defaults(sex) if len(sex) > _REMEMBERED else _remembered(tuple(sex))
         requested = None
     else:
         opts: list[StrengthOptions | None] = (

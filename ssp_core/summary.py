@@ -58,20 +58,23 @@ def summarize(
     a task has no options.fatigue (level 0: fatigue does not count).
     """
     l4l5_governs = l4l5_compression_n > l5s1_compression_n  # NaN compares False: L5/S1
-    compression = np.where(l4l5_governs, l4l5_compression_n, l5s1_compression_n)
+    # the greater, L5/S1's where L4/L5 has none (fmax passes over NaN; Chaffin's closed form
+    # always has a value): the governing one, as np.where(l4l5_governs, ...) at half its cost
+    compression = np.fmax(l5s1_compression_n, l4l5_compression_n)
     c_verdict = verdict_codes(compression, action_n, maximum_n)
 
     # The weakest joint: the least percent capable (fmin passes over NaN; NaN where every
     # entry is NaN), the first in ENTRIES that has it on a tie.
     weakest_pct = np.fmin.reduce(percent_capable, axis=1)
     weakest = (percent_capable == weakest_pct[:, None]).argmax(axis=1)
-    any_pct = weakest_pct == weakest_pct
+    weakest[np.isnan(weakest_pct)] = -1  # no entry has a percent
     s_verdict = strength_verdict_codes(weakest_pct, design_pct, upper_pct)
 
     n = compression.shape[0]
     levels = np.empty((n, len(CRITERIA)), dtype=np.int8)
     # an L4/L5 solution beyond the muscles' capacity is unacceptable, whatever its value
-    levels[:, 0] = np.where(exceeds_capacity, 2, c_verdict)
+    levels[:, 0] = c_verdict
+    levels[exceeds_capacity, 0] = 2
     levels[:, 1] = s_verdict
     levels[:, 2] = balance_status
     fatigue = np.full(n, -1, np.int8) if fatigue_verdict is None else fatigue_verdict
@@ -82,9 +85,9 @@ def summarize(
     limiting[status == 0] = -1
     return Summary(
         compression_n=compression,
-        compression_model=l4l5_governs.astype(np.int8),
+        compression_model=l4l5_governs.view(np.int8),
         compression_verdict=c_verdict,
-        weakest_joint=np.where(any_pct, weakest, -1),
+        weakest_joint=weakest,
         weakest_percent_capable=weakest_pct,
         strength_verdict=s_verdict,
         balance=np.asarray(balance_status, dtype=np.int8),
