@@ -34,6 +34,15 @@ def test_predict_a_lift_from_the_page(browser, server_url):
         assert "solver:" in text, text
         assert "L5/S1 peak" in text
         assert page.locator("#predict-figure svg").count() == 1
+        # the panel keeps to its column (a long result line once widened it under the
+        # results), and the motion's figure is drawn in the wide results column
+        panel, form = page.locator("#predict").bounding_box(), page.locator("form.controls")
+        assert (
+            panel["x"] + panel["width"] <= form.bounding_box()["x"] + form.bounding_box()["width"]
+        )
+        assert page.evaluate("(e => e.scrollWidth <= e.clientWidth)", form.element_handle())
+        figure, results = page.locator("#predict-figure svg"), page.locator("#results")
+        assert figure.bounding_box()["width"] >= 0.9 * results.bounding_box()["width"] - 40
         with page.expect_download() as info:
             page.locator("#predict-download").click()
         motion = json.loads(Path(info.value.path()).read_text(encoding="utf-8"))

@@ -115,7 +115,10 @@
       };
       const answer = await post("v1/motions:predict", body);
       show(answer);
+      // the motion's figure in the wide results column, where it can be read
       $("predict-figure").innerHTML = await post("v1/figures/motion", answer.motion);
+      $("predict-section").hidden = false;
+      $("predict-section").scrollIntoView({ block: "nearest" });
       $("predict").dataset.state = "done";
     } catch (err) {
       $("predict-result").textContent = String(err.message || err);
