@@ -42,7 +42,9 @@ from .anthropometry import DIMS, LINKS, from_percentile
 from .data import constants as K
 from .data import table
 from .errors import FieldError, InvalidInput
+from .landmarks import ANGLES, posture_dict
 from .linkage import pelvic_rotation_deg
+from .posture import SIDES
 from .task import Options, Posture, RequestModel, Subject, quantity
 from .validation import field_error, validate
 
@@ -280,24 +282,23 @@ def _clamp(x: float, rng: tuple[float, float]) -> float:
 
 
 def posture_of(q_deg: np.ndarray) -> dict[str, Any]:
-    """The §3 posture (JSON shape) of segment angles q (degrees); the trunk and leg angles
-    clamped to §3's ranges (a trajectory can pass them by round-off between its points)."""
+    """The §3 posture (JSON shape, by landmarks.posture_dict: the one builder of a task's
+    posture object) of segment angles q (degrees), both sides alike; the trunk and leg
+    angles clamped to §3's ranges (a trajectory can pass them by round-off between its
+    points)."""
     a_l, a_u, f, p_u, p_f = (float(v) for v in q_deg)
-    side = {
-        "upper_arm": _segment(p_u),
-        "forearm": _segment(p_f),
-        "upper_leg_deg": _clamp(a_u, K.LEG_RANGE_DEG),
-        "lower_leg_deg": _clamp(a_l, K.LEG_RANGE_DEG),
+    value = {
+        "/trunk/flexion_deg": _clamp(f, K.TRUNK_FLEXION_RANGE_DEG),
+        "/trunk/lateral_bend_deg": 0.0,
+        "/trunk/axial_rotation_deg": 0.0,
     }
-    return {
-        "trunk": {
-            "flexion_deg": _clamp(f, K.TRUNK_FLEXION_RANGE_DEG),
-            "lateral_bend_deg": 0.0,
-            "axial_rotation_deg": 0.0,
-        },
-        "right": side,
-        "left": dict(side),
-    }
+    for side in SIDES:
+        for seg, phi in (("upper_arm", p_u), ("forearm", p_f)):
+            for key, angle in _segment(phi).items():
+                value[f"/{side}/{seg}/{key}"] = angle
+        value[f"/{side}/upper_leg_deg"] = _clamp(a_u, K.LEG_RANGE_DEG)
+        value[f"/{side}/lower_leg_deg"] = _clamp(a_l, K.LEG_RANGE_DEG)
+    return posture_dict(np.array([value[ptr] for ptr in ANGLES]))
 
 
 def check_sagittal(p: Posture, pointer: str) -> list[FieldError]:
