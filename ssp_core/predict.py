@@ -1085,12 +1085,16 @@ def _stage_one(prob: Problem, base: Candidate) -> tuple[Candidate, int]:
     """Step 7b (i) from c = 0, σ = the baseline's shortfalls + 0.001: its result (its
     ``success`` SLSQP's) and iterations."""
     P0 = _scaling(prob, np.zeros(prob.n_var), max(prob.st.smoothness_weight, 1e-2))
-    z0 = (
-        (base.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
-        (base.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
-    )
-    c_i, ok_i, it_i = _least_shortfall(prob, P0, z0)
+    c_i, ok_i, it_i = _least_shortfall(prob, P0, _shortfall_start(base))
     return _candidate(prob, c_i, ok_i), it_i
+
+
+def _shortfall_start(cand: Candidate) -> tuple[float, float]:
+    """(i)'s scaled shortfall variables at ``cand``: its shortfalls + 0.001, per 0.001."""
+    return (
+        (cand.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
+        (cand.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
+    )
 
 
 @dataclass
@@ -1132,12 +1136,13 @@ def solve(prob: Problem) -> Solution:
         iterations += it_i
         if ok_i and max(mid.shortfall_b, mid.shortfall_g) > SHORTFALL_REPORT:
             P1 = _scaling(prob, mid.c.ravel(), lam)
-            z0 = (
-                (mid.shortfall_b + SCALE_SIGMA) / SCALE_SIGMA,
-                (mid.shortfall_g + SCALE_SIGMA) / SCALE_SIGMA,
-            )
             c_f, _, it_f = _least_shortfall(
-                prob, P1, z0, mid.c.ravel(), effort=0.0, maxiter=FEASIBILITY_CHECK_MAXITER
+                prob,
+                P1,
+                _shortfall_start(mid),
+                mid.c.ravel(),
+                effort=0.0,
+                maxiter=FEASIBILITY_CHECK_MAXITER,
             )
             iterations += it_f
             check = _candidate(prob, c_f, False)
@@ -1623,11 +1628,10 @@ def _predict(req: PredictRequest) -> Prediction:
     # the boundary frames are the boundary postures exactly (p, b_k vanish there): a given
     # one as the request gave it
     half = req.lift.load.mass_kg / 2.0
+    ends = {0.0: start.posture, 1.0: end.posture}  # copied: several frames hold each
     frames = [
         {
-            "posture": copy.deepcopy(
-                start.posture if s == 0.0 else end.posture if s == 1.0 else posture_of(qf)
-            ),
+            "posture": copy.deepcopy(ends[s]) if s in ends else posture_of(qf),
             "held_mass_kg": {"right": half, "left": half},
         }
         for s, qf in zip(s_frames.tolist(), q_frames, strict=True)
