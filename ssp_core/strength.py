@@ -94,6 +94,7 @@ _DIRECTION = np.array([[DIRECTIONS.index(d) for d in ENTRY_DIRECTIONS[e]] for e 
 _COLUMNS = np.arange(len(ENTRIES))
 
 AGE_GROUPS = ("18-25", "55-65", "over_65")
+DEFAULT_AGE_GROUP = AGE_GROUPS[0]  # of Anderson's curves, when a task does not say
 SEXES = ("male", "female")
 #: where a percent capable comes from (Strength.source indexes this; -1: no table, null)
 SOURCES = ("anderson_2007", "request")
@@ -131,10 +132,15 @@ _SIGNED_COEFFICIENTS = np.concatenate(
     ],
     axis=-1,
 )
-#: each sex's row of _COEFFICIENTS without options: the default age group, 18-25
-_DEFAULT_GROUP = {
-    sex: SEXES.index(sex) * len(AGE_GROUPS) + AGE_GROUPS.index("18-25") for sex in SEXES
-}
+
+
+def _group(sex: str, age_group: str) -> int:
+    """The row of _COEFFICIENTS of a sex and age group."""
+    return SEXES.index(sex) * len(AGE_GROUPS) + AGE_GROUPS.index(age_group)
+
+
+#: each sex's row of _COEFFICIENTS without options (StrengthOptions' default age group)
+_DEFAULT_GROUP = {sex: _group(sex, DEFAULT_AGE_GROUP) for sex in SEXES}
 #: NIOSH (1981) strength limits by sex, percent capable: (design, upper)
 DEFAULT_LIMITS_PCT = {
     sex: (float(_DATA["limits"][sex]["design_pct"]), float(_DATA["limits"][sex]["upper_pct"]))
@@ -325,8 +331,7 @@ def _option_arrays(
     group, limits = [], []
     tables = False
     for s, o in zip(sex, opts, strict=True):
-        age = 0 if o is None else AGE_GROUPS.index(o.age_group)
-        group.append(SEXES.index(s) * len(AGE_GROUPS) + age)
+        group.append(_DEFAULT_GROUP[s] if o is None else _group(s, o.age_group))
         given = None if o is None else o.limits
         limits.append(
             DEFAULT_LIMITS_PCT[s] if given is None else (given.design_pct, given.upper_pct)

@@ -238,7 +238,7 @@ class StrengthOptions(BaseModel):
     )
 
     age_group: AgeGroup = Field(
-        default="18-25",
+        default=strength_mod.DEFAULT_AGE_GROUP,
         description="age group of the lower limbs' default strength curves "
         "(Anderson, Madigan & Nussbaum 2007)",
         examples=["18-25"],
