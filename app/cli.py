@@ -62,10 +62,18 @@ class UserError(Exception):
     """A mistake of the user's, said in one line (exit status 1)."""
 
 
+def _load_json(path: str) -> Any:
+    """A JSON file's value (a leading byte order mark dropped: ssp_core.interop.textfile);
+    orjson.JSONDecodeError if it is not JSON."""
+    from ssp_core.interop import textfile  # (the core is imported late: _start_worker_server)
+
+    return orjson.loads(textfile.unmarked(Path(path).read_bytes()))
+
+
 def _read_json(path: str, what: str) -> Any:
     """A JSON file's value; UserError naming ``what`` if it is missing or not JSON."""
     try:
-        return orjson.loads(Path(path).read_bytes())
+        return _load_json(path)
     except orjson.JSONDecodeError as exc:
         raise UserError(f"{path}: the {what} is not JSON ({exc})") from None
 
@@ -86,7 +94,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     import ssp_core
 
     try:
-        task = ssp_core.Task.from_dict(orjson.loads(Path(args.file).read_bytes()))
+        task = ssp_core.Task.from_dict(_load_json(args.file))
         _dump(ssp_core.encode.analysis(ssp_core.analyze(task)))
     except orjson.JSONDecodeError as exc:
         return _fail(f"{args.file}: not JSON: {exc}")
@@ -163,10 +171,10 @@ def cmd_batch(args: argparse.Namespace) -> int:
 
 
 def cmd_import(args: argparse.Namespace) -> int:
-    from ssp_core.interop import threedsspp
+    from ssp_core.interop import textfile, threedsspp
 
     try:
-        imported = threedsspp.parse(Path(args.file).read_text(encoding="utf-8"))
+        imported = threedsspp.parse(Path(args.file).read_text(encoding=textfile.ENCODING))
     except threedsspp.NotABatchFile as exc:
         return _fail(f"{args.file}: {exc}")
     except UnicodeDecodeError as exc:
@@ -276,7 +284,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
     from ssp_core import predict
 
     try:
-        answer = predict.predict_lift(orjson.loads(Path(args.file).read_bytes()))
+        answer = predict.predict_lift(_load_json(args.file))
     except orjson.JSONDecodeError as exc:
         return _fail(f"{args.file}: not JSON: {exc}")
     except ssp_core.InvalidInput as exc:

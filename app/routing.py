@@ -28,6 +28,7 @@ from starlette.responses import JSONResponse as StarletteJSONResponse
 
 from ssp_core import InvalidInput, gcpause
 from ssp_core.errors import FormatError
+from ssp_core.interop import textfile
 from ssp_core.validation import MAX_FIELD_ERRORS
 
 from .errors import (
@@ -55,7 +56,10 @@ _PAUSE_GC_ABOVE_BYTES = 64 * 1024
 
 
 def parse_json(body: bytes) -> Any:
-    """The JSON value of ``body``; a 400 problem when it is not UTF-8 or not JSON."""
+    """The JSON value of ``body``; a 400 problem when it is not UTF-8 or not JSON. A
+    leading byte order mark (a file saved by Notepad, sent with curl --data-binary) is
+    dropped, as RFC 8259 lets a parser (ssp_core.interop.textfile)."""
+    body = textfile.unmarked(body)
     try:
         if len(body) > _PAUSE_GC_ABOVE_BYTES:
             with gcpause.paused():  # a parsed body holds no cycles

@@ -314,3 +314,12 @@ def test_odd_bodies_are_client_errors(client, problem, raw):
         r = client.post(path, content=raw, headers=JSON)
         assert 400 <= r.status_code < 500, (path, r.status_code, r.text[:200])
         problem(r, r.status_code)
+
+
+def test_a_json_body_that_begins_with_a_byte_order_mark_is_read_as_without_it(client):
+    """A task file saved by Notepad and sent as it is (curl --data-binary @task.json)."""
+    raw = json.dumps(task()).encode()
+    want = client.post("/v1/analyses", content=raw, headers=JSON)
+    got = client.post("/v1/analyses", content=b"\xef\xbb\xbf" + raw, headers=JSON)
+    assert got.status_code == want.status_code == 200, got.text
+    assert got.json() == want.json()

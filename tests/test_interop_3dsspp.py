@@ -375,3 +375,13 @@ def test_des_task_name_names_the_tasks() -> None:
     r = threedsspp.parse(f'3DSSPPBATCHFILE # DES 1 "{long_name}" # ANT 0 1 # {JOA}')
     assert "name" not in r.tasks[0]
     assert [p["command"] for p in r.problems] == ["DES"]
+
+
+def test_an_upload_that_begins_with_a_byte_order_mark_reads_as_without_it(client) -> None:  # type: ignore[no-untyped-def]
+    headers = {"content-type": "text/plain; charset=utf-8"}
+    want = client.post("/v1/imports/3dsspp", content=FILE, headers=headers)
+    got = client.post(
+        "/v1/imports/3dsspp", content=b"\xef\xbb\xbf" + FILE.encode(), headers=headers
+    )
+    assert got.status_code == want.status_code == 200, got.text
+    assert got.json() == want.json()

@@ -482,3 +482,49 @@ def test_ssp_batch_on_two_worker_processes_writes_what_in_process_writes(tmp_pat
     a, b = (tmp_path / "out1.parquet").read_bytes(), (tmp_path / "out2.parquet").read_bytes()
     assert a == b
     assert pq.read_table(tmp_path / "out2.parquet").column("error").to_pylist()[5] != ""
+
+
+BOM = b"\xef\xbb\xbf"  # as Excel's "CSV UTF-8" and Windows Notepad begin a file
+
+
+def test_files_that_begin_with_a_byte_order_mark_read_as_without_it(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """The mark is dropped and nothing else (ssp_core.interop.textfile): a batch CSV or
+    JSON Lines file, in process and by byte ranges as Dask workers read them, a task
+    file, a motion CSV and a 3DSSPP file give what the same file without it gives. (It
+    once stayed on a CSV's first column, "\\ufeffsubject.sex", and every task failed.)"""
+    tasks = _tasks()
+    plain_csv, plain_jsonl = tmp_path / "plain.csv", tmp_path / "plain.jsonl"
+    tables.write_tasks(plain_csv, tasks)
+    tables.write_tasks(plain_jsonl, tasks)
+    for plain in (plain_csv, plain_jsonl):
+        marked = tmp_path / f"marked{plain.suffix}"
+        # Excel also ends its lines with CRLF
+        marked.write_bytes(BOM + plain.read_bytes().replace(b"\n", b"\r\n"))
+        whole = [t for part in tables.read_tasks(marked, 1000) for t in part]
+        assert whole == [t for part in tables.read_tasks(plain, 1000) for t in part], plain
+        lay = scale.layout(marked, 4)
+        got = []
+        for s in scale.spans(lay, 2, 4):
+            fieldnames = lay.text.fieldnames if lay.text else None
+            got += tables.read_text_range(marked, s.byte_start, s.byte_stop, s.line, fieldnames)
+        assert got == whole, plain
+        outs = []
+        for inp in (plain, marked):
+            out = tmp_path / f"{inp.stem}-{plain.suffix[1:]}-out.csv"
+            assert cli.main(["batch", str(inp), "-o", str(out), "--in-process"]) == 0
+            outs.append(out.read_bytes())
+        assert outs[0] == outs[1]
+    task = tmp_path / "task.json"
+    task.write_bytes(BOM + json.dumps(tasks[0]).encode())
+    capsys.readouterr()
+    assert cli.main(["analyze", str(task)]) == 0
+    assert json.loads(capsys.readouterr().out) == ssp_core.encode.analysis(
+        ssp_core.analyze(tasks[0])
+    )
+    outs = []
+    for name, raw in (("plain.txt", FILE.encode()), ("marked.txt", BOM + FILE.encode())):
+        (tmp_path / name).write_bytes(raw)
+        assert cli.main(["import-3dsspp", str(tmp_path / name)]) == 4  # FILE's own problems
+        outs.append(capsys.readouterr())
+    assert outs[0].out == outs[1].out
+    assert outs[0].err.replace("plain.txt", "marked.txt") == outs[1].err

@@ -146,3 +146,15 @@ def test_the_motion_figure_takes_the_same_csv(client, problem) -> None:
         )
         b = problem(client.post(f"/v1/motions{query}", content=CSV_EXAMPLE, headers=CSV), 422)
         assert a["errors"] == b["errors"] and a["errors"][0]["parameter"] in ("rate_hz", "up")
+
+
+def test_a_csv_body_that_begins_with_a_byte_order_mark_is_read_as_without_it(client) -> None:
+    """Excel's "CSV UTF-8" begins with the mark (and ends lines with CRLF): the motion is
+    the same."""
+    url = "/v1/motions?rate_hz=30&sex=female&percentile=25"
+    want = client.post(url, content=CSV_EXAMPLE, headers=CSV)
+    assert want.status_code == 200, want.text
+    marked = b"\xef\xbb\xbf" + CSV_EXAMPLE.replace("\n", "\r\n").encode()
+    got = client.post(url, content=marked, headers=CSV)
+    assert got.status_code == 200, got.text
+    assert got.json() == want.json()

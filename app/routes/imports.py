@@ -10,7 +10,7 @@ from fastapi import APIRouter, Query, Request, Response
 from pydantic import Field
 
 import ssp_core
-from ssp_core.interop import threedsspp
+from ssp_core.interop import textfile, threedsspp
 
 from .. import schemas
 from ..compute import settings_of
@@ -113,7 +113,7 @@ class ImportResponse(schemas.ResponseModel):
 def _text(body: bytes, _query: Mapping[str, str]) -> str:
     """The body as text (its media type checked by the routing layer, BODY_READERS)."""
     try:
-        return body.decode("utf-8")
+        return textfile.decode(body)
     except UnicodeDecodeError as exc:
         raise ProblemError(
             INVALID_ENCODING,

@@ -15,6 +15,7 @@ from ssp_core import motion as motion_mod
 from ssp_core import parallel
 from ssp_core.data import constants as K
 from ssp_core.errors import FormatError
+from ssp_core.interop import textfile
 
 from .. import motion_schemas, schemas
 from ..compute import run_chunks, run_core, settings_of
@@ -107,11 +108,11 @@ def csv_motion_body(body: bytes, query: Mapping[str, str]) -> dict[str, Any]:
             ],
         )
     try:
-        text = body.decode("utf-8")
+        csv_text = textfile.decode(body)
     except UnicodeDecodeError as exc:
         raise FormatError(f"byte {exc.start} of the body is not valid UTF-8") from None
     subject = {"sex": q.sex, "percentile": q.percentile}
-    return frames_mod.csv_request(text, q.rate_hz, subject, {"up": q.up, "units": q.units})
+    return frames_mod.csv_request(csv_text, q.rate_hz, subject, {"up": q.up, "units": q.units})
 
 
 # Each frame's two full analyses are about 18 KB of JSON (and ten times that as Python

@@ -29,6 +29,7 @@ import orjson
 from .. import landmarks as lm
 from ..errors import FormatError
 from ..extras import require
+from . import textfile
 from .tables import unflatten
 
 #: CSV columns of the landmark form, in LANDMARKS order, x y z each
@@ -175,14 +176,14 @@ def read(
     suffix = p.suffix.lower()
     subj = dict(subject or {"sex": "male", "percentile": 50.0})
     if suffix == ".json":
-        req: dict[str, Any] = orjson.loads(p.read_bytes())
+        req: dict[str, Any] = orjson.loads(textfile.unmarked(p.read_bytes()))
         if rate_hz is not None:
             req["rate_hz"] = rate_hz
         return req
     if rate_hz is None and suffix != ".c3d":
         raise FormatError("a CSV motion needs its frame rate (rate_hz)")
     if suffix == ".csv":
-        frames, form = csv_frames(p.read_text(encoding="utf-8"))
+        frames, form = csv_frames(p.read_text(encoding=textfile.ENCODING))
         frame = {"up": up, "units": "m"} if form == "landmarks" else None
         return request(frames, float(rate_hz or 0.0), subj, frame)
     if suffix == ".c3d":

@@ -31,7 +31,7 @@ import orjson
 
 from ..errors import FormatError
 from ..extras import require
-from . import columns
+from . import columns, textfile
 
 
 def flatten(task: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -120,7 +120,7 @@ def read_tasks(path: str | Path, size: int) -> Iterator[list[dict[str, Any]]]:
             yield [unflatten(r) for r in batch.to_pylist()]
         return
     chunk: list[dict[str, Any]] = []
-    with open(path, newline="", encoding="utf-8") as f:
+    with open(path, newline="", encoding=textfile.ENCODING) as f:
         for r in _text_records(k, f):
             chunk.append(r)
             if len(chunk) == size:
@@ -195,7 +195,7 @@ def scan_text(path: str | Path, step: int) -> TextLayout:
         for raw in lines:
             pos += len(raw)
             line += 1
-            yield raw.decode("utf-8")
+            yield textfile.decode(raw) if line == 1 else raw.decode("utf-8")
 
     fieldnames: tuple[str, ...] | None = None
     lines = _lines(path)
@@ -237,8 +237,10 @@ def read_text_range(
     them its line ``first_line``; a CSV's ``fieldnames`` are its header (the layout's)."""
     with open(path, "rb") as f:
         f.seek(byte_start)
-        text = f.read(byte_stop - byte_start).decode("utf-8")
-    with io.StringIO(text, newline="") as lines:
+        raw = f.read(byte_stop - byte_start)
+    # the file's start may hold a byte order mark, as read_tasks drops it
+    part = textfile.decode(raw) if byte_start == 0 else raw.decode("utf-8")
+    with io.StringIO(part, newline="") as lines:
         return list(_text_records(kind(path), lines, first_line, fieldnames))
 
 
