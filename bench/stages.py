@@ -9,6 +9,9 @@ that a change can be measured back to back against its parent::
     git archive <commit> | tar -x -C /tmp/base && cp bench/stages.py /tmp/base/bench/
     (cd /tmp/base && PYTHONPATH=. python -m bench.stages --quick)
 
+It also times one analysis with its array stages made free (:func:`numeric_stages_free`):
+the ratio to the floor that compiled kernels for those stages could at best reach.
+
 Targets: one analysis with its JSON <= 3 x its solver floor (the bare Clarabel solves it
 performs, :func:`bench.core.solver_floor_us`); strength + summary <= 10 % of one analysis;
 a batch of 1000 not slower than before. Every ratio is taken within each of several
@@ -19,15 +22,19 @@ rounds is reported, with its quartiles.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import gc
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
+from unittest import mock
 
 from ssp_core import Task, analysis, analyze, analyze_batch, encode, linkage, statics
+from ssp_core import fatigue as fatigue_mod
 from ssp_core import strength as strength_mod
 from ssp_core import summary as summary_mod
+from ssp_core.lowback import chaffin
 
 from .core import solver_floor_us
 from .tasks import FLOOR_LIFT, random_valid_tasks
@@ -92,6 +99,50 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
     return run
 
 
+# The array stages of one analysis, by where the pipeline (ssp_core.analysis) finds them:
+# everything but the L4/L5 stage (the Clarabel solves and the Python around them), the
+# encoder and the pipeline's own plumbing.
+NUMERIC_STAGES: tuple[tuple[Any, str], ...] = (
+    (linkage, "build"),
+    (statics, "solve"),
+    (chaffin, "solve"),
+    (chaffin, "hip_flexion_deg"),
+    (analysis, "_l4l5_local_load"),
+    (analysis, "balance_stage"),
+    (strength_mod, "demands"),
+    (strength_mod, "assess"),
+    (fatigue_mod, "assess"),
+    (summary_mod, "summarize"),
+)
+
+
+@contextlib.contextmanager
+def numeric_stages_free(task: Task) -> Iterator[None]:
+    """While inside, the pipeline's array stages cost nothing: each answers ``task``'s
+    result, recorded from one real analysis. What one analysis costs then is the floor
+    that no faster kernel for those stages (numba, C) could go under."""
+    recorded: dict[tuple[Any, str], Any] = {}
+
+    def recording(key: tuple[Any, str], real: Callable[..., Any]) -> Callable[..., Any]:
+        def fn(*args: Any, **kwargs: Any) -> Any:
+            recorded[key] = out = real(*args, **kwargs)
+            return out
+
+        return fn
+
+    with contextlib.ExitStack() as stack:
+        for key in NUMERIC_STAGES:
+            stack.enter_context(mock.patch.object(*key, recording(key, getattr(*key))))
+        analyze(task)
+    if set(recorded) != set(NUMERIC_STAGES):
+        raise RuntimeError(f"the pipeline did not call {set(NUMERIC_STAGES) - set(recorded)}")
+    with contextlib.ExitStack() as stack:
+        for key in NUMERIC_STAGES:
+            value = recorded[key]
+            stack.enter_context(mock.patch.object(*key, lambda *a, _v=value, **k: _v))
+        yield
+
+
 def batch_rate(tasks: list[Task]) -> float:
     """Tasks per second of validated tasks through the pipeline and the encoder."""
     gc.collect()
@@ -110,16 +161,19 @@ def main() -> None:
     single = lambda: encode.analysis(analyze(task))  # noqa: E731
     stages = strength_and_summary(task)
     batch = [Task.from_dict(t) for t in random_valid_tasks(1000)]
-    singles, floors, ratios, shares, rates = [], [], [], [], []
+    singles, floors, ratios, shares, rates, bounds = [], [], [], [], [], []
     for _ in range(rounds):
         one = _median_us(single, repeats)
         floor, n_solves = solver_floor_us(task, repeats)
         extra = _median_us(stages, repeats)
+        with numeric_stages_free(task):
+            rest = _median_us(single, repeats)
         singles.append(one)
         floors.append(floor)
         ratios.append(one / floor)
         shares.append(extra / one)
         rates.append(batch_rate(batch))
+        bounds.append(rest / floor)
 
     def med(xs: list[float]) -> float:
         return statistics.median(xs)
@@ -133,6 +187,7 @@ def main() -> None:
         (f"solver floor: {n_solves} bare Clarabel solves (µs)", f"{med(floors):.0f}", ""),
         (f"single / floor, median of {rounds} rounds", f"{med(ratios):.2f}", "≤ 3"),
         ("  its quartiles over the rounds", quartiles(ratios, ".2f"), ""),
+        ("  with the array stages free (the bound of any kernel)", f"{med(bounds):.2f}", ""),
         ("strength + summary, share of single (%)", f"{100 * med(shares):.1f}", "≤ 10"),
         ("  its quartiles over the rounds", quartiles([100 * s for s in shares], ".1f"), ""),
         ("batch of 1000, one core (tasks/s)", f"{med(rates):.0f}", "not slower"),
