@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from . import gcpause
 from .analysis import analyze_batch
 from .errors import InvalidInput
 from .results import Analyses
@@ -48,13 +49,14 @@ def analyze_items(items: Sequence[Task | Mapping[str, Any]]) -> ItemResults:
     valid: list[Task] = []
     rows: list[int] = []
     errors: dict[int, InvalidInput] = {}
-    for i, item in enumerate(items):
-        try:
-            valid.append(validate(Task, item))
-        except InvalidInput as exc:
-            errors[i] = exc
-            continue
-        rows.append(i)
+    with gcpause.paused():  # many small models, no cycles (see gcpause)
+        for i, item in enumerate(items):
+            try:
+                valid.append(validate(Task, item))
+            except InvalidInput as exc:
+                errors[i] = exc
+                continue
+            rows.append(i)
     if not valid:
         return ItemResults(len(items), None, (), errors)
     a = analyze_batch(valid)

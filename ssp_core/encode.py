@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from . import fatigue as fatigue_mod
+from . import gcpause
 from . import landmarks as landmarks_mod
 from . import motion as motion_mod
 from . import strength as strength_mod
@@ -394,48 +395,55 @@ def unchecked_warning(unchecked: np.ndarray) -> dict[str, str]:
 
 def analyses(a: Analyses) -> list[dict[str, Any] | InvalidInput]:
     """Every task's analysis in the JSON shape, or its error, in order."""
-    return list(iter_analyses(a))
+    with gcpause.paused():  # the whole batch's dicts at once, with no cycles (see gcpause)
+        return list(iter_analyses(a))
 
 
 def iter_analyses(a: Analyses) -> Iterator[dict[str, Any] | InvalidInput]:
     """:func:`analyses` one task at a time: a caller that writes each answer out before
     it takes the next holds one task's objects at a time, not the batch's (a batch of
     1000 analyses is ~60 MB of Python objects)."""
-    cut, layout, thresholds_a, _ = _cut(a)
-    fields, thresholds = _per_task(cut, layout), thresholds_a.tolist()
-    # the L5/S1 fields not under the round-off rule (the disc tilt), as lists
-    l5_plain = {k: getattr(a.l5s1, k).tolist() for k in L5S1_FIELDS if f"l5s1.{k}" not in layout}
-    l5_verdict = a.l5s1_verdict.tolist()
-    l4 = a.l4l5
-    mi, mc = _Solutions(l4.min_intensity, False), _Solutions(l4.min_compression, False)
-    l4_verdict = l4.verdict.tolist()
-    depth, width = l4.depth_m.tolist(), l4.width_m.tolist()
-    H, mass, pct = a.stature_m.tolist(), a.mass_kg.tolist(), a.percentile.tolist()
-    action, maximum = a.action_n.tolist(), a.maximum_n.tolist()
-    shares = a.ground.share.tolist()
-    status = a.balance.status.tolist()
-    polygons, regions = (_get(a, path) for path in ROUNDED_POLYGONS)
-    demands = fields["strength.demand_nm"]
-    pos_l, frc_l = fields["joint_position_m"], fields["joint_force_n"]
-    mom_l = fields["joint_moment_nm"]
-    L = {k: fields[f"l5s1.{k}"] if k not in l5_plain else l5_plain[k] for k in L5S1_FIELDS}
-    mi_l, mc_l = (
-        [fields[f"l4l5.{s}.{k}"] for k in _SOLUTION_FORCES]
-        for s in ("min_intensity", "min_compression")
-    )
-    lF_l, lM_l = fields["l4l5.load_force_local_n"], fields["l4l5.load_moment_local_nm"]
-    R_l, Tz_l = fields["ground.reaction_n"], fields["ground.free_moment_nm"]
-    fpt_l = fields["ground.foot_point_m"]
-    cop_l, cog_l = fields["balance.center_of_pressure_m"], fields["balance.center_of_gravity_m"]
-    margin_l, friction_l = fields["balance.margin_m"], fields["balance.friction_required"]
-    res_F, res_M = a.max_force_residual_n.tolist(), a.max_moment_residual_nm.tolist()
-    flags = a.warnings.tolist()
-    strengths = _strength(a.strength, demands)  # one task's object at a time
-    summaries = _summaries(a.summary)
-    sagittal = a.sagittal_warning.tolist()
-    from_landmarks = a.landmark_fit.from_landmarks.tolist()
-    out_of_range = typing.cast(list[bool], a.strength.out_of_range.any(axis=1).tolist())
-    unchecked = typing.cast(list[bool], a.strength.unchecked.any(axis=1).tolist())
+    # The batch's lists, built at once with the collector paused: they hold no cycles,
+    # and with it on, its full passes walked them again and again as they piled up
+    # (1000 tasks: ~90 µs a task of 800; see gcpause)
+    with gcpause.paused():
+        cut, layout, thresholds_a, _ = _cut(a)
+        fields, thresholds = _per_task(cut, layout), thresholds_a.tolist()
+        # the L5/S1 fields not under the round-off rule (the disc tilt), as lists
+        l5_plain = {
+            k: getattr(a.l5s1, k).tolist() for k in L5S1_FIELDS if f"l5s1.{k}" not in layout
+        }
+        l5_verdict = a.l5s1_verdict.tolist()
+        l4 = a.l4l5
+        mi, mc = _Solutions(l4.min_intensity, False), _Solutions(l4.min_compression, False)
+        l4_verdict = l4.verdict.tolist()
+        depth, width = l4.depth_m.tolist(), l4.width_m.tolist()
+        H, mass, pct = a.stature_m.tolist(), a.mass_kg.tolist(), a.percentile.tolist()
+        action, maximum = a.action_n.tolist(), a.maximum_n.tolist()
+        shares = a.ground.share.tolist()
+        status = a.balance.status.tolist()
+        polygons, regions = (_get(a, path) for path in ROUNDED_POLYGONS)
+        demands = fields["strength.demand_nm"]
+        pos_l, frc_l = fields["joint_position_m"], fields["joint_force_n"]
+        mom_l = fields["joint_moment_nm"]
+        L = {k: fields[f"l5s1.{k}"] if k not in l5_plain else l5_plain[k] for k in L5S1_FIELDS}
+        mi_l, mc_l = (
+            [fields[f"l4l5.{s}.{k}"] for k in _SOLUTION_FORCES]
+            for s in ("min_intensity", "min_compression")
+        )
+        lF_l, lM_l = fields["l4l5.load_force_local_n"], fields["l4l5.load_moment_local_nm"]
+        R_l, Tz_l = fields["ground.reaction_n"], fields["ground.free_moment_nm"]
+        fpt_l = fields["ground.foot_point_m"]
+        cop_l, cog_l = fields["balance.center_of_pressure_m"], fields["balance.center_of_gravity_m"]
+        margin_l, friction_l = fields["balance.margin_m"], fields["balance.friction_required"]
+        res_F, res_M = a.max_force_residual_n.tolist(), a.max_moment_residual_nm.tolist()
+        flags = a.warnings.tolist()
+        strengths = _strength(a.strength, demands)  # one task's object at a time
+        summaries = _summaries(a.summary)
+        sagittal = a.sagittal_warning.tolist()
+        from_landmarks = a.landmark_fit.from_landmarks.tolist()
+        out_of_range = typing.cast(list[bool], a.strength.out_of_range.any(axis=1).tolist())
+        unchecked = typing.cast(list[bool], a.strength.unchecked.any(axis=1).tolist())
 
     for i, (error, strength) in enumerate(zip(a.errors, strengths, strict=True)):
         if error is not None:

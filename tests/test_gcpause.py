@@ -7,7 +7,7 @@ import threading
 
 import pytest
 
-from ssp_core import ParallelAnalyzer, Task, gcpause
+from ssp_core import ParallelAnalyzer, Task, analyze_batch, gcpause
 from tests import support as S
 from tests.support import analyses_json as analyze_many
 
@@ -81,3 +81,47 @@ def test_a_parallel_batch_leaves_the_collector_on(collector_on) -> None:
         results = par.map(tasks)
     assert len(results) == 8 and bool(results.ok.all())
     assert gc.isenabled()
+
+
+def test_a_batch_job_validates_its_items_with_the_collector_paused(
+    collector_on, monkeypatch
+) -> None:
+    """The validated models of a large batch pile up as the items are read: with the
+    collector on, its full passes walked them again and again (bench.core: 1000 tasks
+    took ~20 % longer). Errors are kept at their items' indices all the same."""
+    from ssp_core import batch
+
+    seen: list[bool] = []
+    real = batch.validate
+
+    def spy(model, item):  # type: ignore[no-untyped-def]
+        seen.append(gc.isenabled())
+        return real(model, item)
+
+    monkeypatch.setattr(batch, "validate", spy)
+    good = S.WORKED_EXAMPLES["WE1"]
+    r = batch.analyze_items([good, {"subject": {"sex": "robot"}}, good])
+    assert seen == [False, False, False]
+    assert gc.isenabled()
+    assert r.rows == (0, 2) and list(r.errors) == [1]
+
+
+def test_the_encoder_builds_a_batchs_lists_with_the_collector_paused(
+    collector_on, monkeypatch
+) -> None:
+    from ssp_core import encode
+
+    seen: list[bool] = []
+    real = encode._per_task
+
+    def spy(cut, layout):  # type: ignore[no-untyped-def]
+        seen.append(gc.isenabled())
+        return real(cut, layout)
+
+    monkeypatch.setattr(encode, "_per_task", spy)
+    a = analyze_many([Task.from_dict(S.WORKED_EXAMPLES[k]) for k in ("WE1", "WE2")])
+    tasks = [Task.from_dict(S.WORKED_EXAMPLES[k]) for k in ("WE1", "WE2")]
+    items = list(encode.iter_analyses(analyze_batch(tasks)))
+    assert seen == [False, False]  # analyses() and iter_analyses()
+    assert gc.isenabled()
+    assert items == a
