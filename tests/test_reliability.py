@@ -203,8 +203,8 @@ def test_a_stuck_computation_is_a_503_and_the_service_goes_on(
 
 
 def test_one_computation_at_a_time_even_after_a_timeout(make_client, monkeypatch):
-    """A timed-out request's computation goes on in its abandoned thread; the next one
-    must not run beside it (anyio gives the limiter's token back on the cancel)."""
+    """A timed-out request's computation goes on in the compute thread; the next one
+    must not run beside it (the limiter's token goes back on the cancel)."""
     running = 0
     most = 0
     lock = threading.Lock()
@@ -232,6 +232,30 @@ def test_one_computation_at_a_time_even_after_a_timeout(make_client, monkeypatch
     assert first.status_code == 503
     assert second.status_code == 503
     assert most == 1
+
+
+def test_a_computation_whose_request_gave_up_in_line_is_never_run(make_client, monkeypatch):
+    """A request that times out while its computation waits behind a stuck one takes the
+    computation with it: the slot does not compute an answer nobody waits for, and the
+    next request is computed as soon as the stuck one ends."""
+    calls: list[Any] = []
+    release = threading.Event()
+    real = ssp_core.analyze
+
+    def counted(task: Any) -> Any:
+        calls.append(task)
+        if len(calls) == 1:
+            release.wait(60)  # the first call outlives its request (released below)
+        return real(task)
+
+    c = make_client(request_timeout_s=0.1)
+    monkeypatch.setattr(ssp_core, "analyze", counted)
+    first = c.post("/v1/analyses", json=examples.WE1)  # 503, still computing
+    second = c.post("/v1/analyses", json=examples.WE2)  # 503 while in line behind it
+    release.set()
+    third = c.post("/v1/analyses", json=examples.WE3)
+    assert [first.status_code, second.status_code, third.status_code] == [503, 503, 200]
+    assert len(calls) == 2  # the first and the third: the second was never run
 
 
 # --- garbage collection pauses ----------------------------------------------------------------
