@@ -181,3 +181,80 @@ def test_the_least_norm_steps_one_by_one_and_batched_agree(
                 np.testing.assert_allclose(E[i][:, cols] @ one, r[i], atol=1e-9)
             else:
                 np.testing.assert_allclose(one, want[cols], atol=1e-9 * (1 + np.abs(want).max()))
+
+
+# --- an answer the cleaning step cannot make clean (rare: forced here) ----------------------
+
+
+def _loads(n: int) -> tuple[np.ndarray, ...]:
+    rng = np.random.default_rng(11)
+    force = np.column_stack([rng.uniform(-50, 50, (n, 2)), rng.uniform(-900, -300, n)])
+    moment = rng.uniform(-120, 120, (n, 3))
+    one = np.ones(n)
+    return force, moment, 0.23 * one, 0.32 * one, 100.0 * one, 800.0 * one, np.zeros(n, bool)
+
+
+@pytest.mark.parametrize("n", [1, 6])  # cleaned one by one, and over the batch
+def test_an_answer_that_cannot_be_cleaned_is_solved_again_tightly(monkeypatch, n) -> None:
+    """The tight re-solve, cleaned, gives the same solution to the programs' slack (and
+    a clean one: bounds met, the moment balanced to rounding)."""
+    loads = _loads(n)
+    expected = schultz.solve_batch(*loads)
+    calls: list[int] = []
+    real_one, real_batched = schultz._finish_one, schultz._finish_batched
+
+    def once_unclean(u, G, m, sigma):  # type: ignore[no-untyped-def]
+        calls.append(1)
+        return None if len(calls) == 1 else real_one(u, G, m, sigma)
+
+    def first_unclean(u, G, m, sigma):  # type: ignore[no-untyped-def]
+        x, ok = real_batched(u, G, m, sigma)
+        ok[0] = False
+        return x, ok
+
+    monkeypatch.setattr(schultz, "_finish_one", once_unclean)
+    monkeypatch.setattr(schultz, "_finish_batched", first_unclean)
+    tight: list[np.ndarray] = []
+    real_with = schultz._programs().unique.solve_with
+
+    def spied(p, s):  # type: ignore[no-untyped-def]
+        tight.append(p.copy())
+        return real_with(p, s)
+
+    monkeypatch.setattr(schultz._programs().unique, "solve_with", spied)
+    got = schultz.solve_batch(*loads)
+    assert len(tight) == 1  # the first run (task 0's minimum intensity), once
+    for g, e in zip(got, expected, strict=True):
+        assert all(s in schultz.SOLVED for s in g.solver_status)
+        np.testing.assert_allclose(g.compression_n, e.compression_n, rtol=1e-6)
+        np.testing.assert_allclose(g.muscles_n, e.muscles_n, atol=1e-3)
+        assert (g.max_moment_residual_nm < 1e-9 * 800).all()
+        assert (g.muscles_n >= 0).all()
+
+
+def test_an_answer_still_unclean_after_the_tight_solve_is_clipped_to_the_bounds(
+    monkeypatch,
+) -> None:
+    loads = _loads(1)
+    expected = schultz.solve_batch(*loads)
+    monkeypatch.setattr(schultz, "_finish_one", lambda u, G, m, sigma: None)
+    mi, mc = schultz.solve_batch(*loads)
+    area = schultz.AREA_FRACTION * 0.23 * 0.32 * 1e4
+    for g, e in ((mi, expected[0]), (mc, expected[1])):
+        assert g.solved[0]
+        u = g.muscles_n[0] / area
+        assert u.min() >= 0.0
+        np.testing.assert_allclose(g.compression_n, e.compression_n, rtol=1e-5)
+    assert (mc.muscles_n[0] / area).max() <= 100.0
+
+
+def test_a_tight_solve_that_fails_leaves_the_run_unsolved(monkeypatch) -> None:
+    loads = _loads(1)
+    monkeypatch.setattr(schultz, "_finish_one", lambda u, G, m, sigma: None)
+    failed = programs.Solution("NumericalError", [], 0)
+    monkeypatch.setattr(schultz._programs().unique, "solve_with", lambda p, s: failed)
+    for g in schultz.solve_batch(*loads):
+        assert g.solver_status == ("NumericalError",)
+        assert not g.solved[0]
+        assert math.isnan(g.compression_n[0])
+        assert np.isnan(g.muscles_n[0]).all()

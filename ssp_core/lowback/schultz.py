@@ -176,37 +176,8 @@ def _balance_rows(rho: np.ndarray) -> np.ndarray:
 _ROWS_ONE_BY_ONE = 4
 
 
-def _finish(
-    u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """The interior-point answers ``u`` (k, 10) made clean: bounds met exactly, balance
-    to rounding; and (k,) whether each could be. ``G`` (k, 3, 10) and ``m`` (k, 3) are
-    each run's moment balance, ``sigma`` (k,) its intensity bound.
-
-    An interior-point method stops near, not at, the bounds it meets, and meets G u = m
-    to its tolerance (1e-8 relative), which heavy loads on a light subject turn into a
-    moment residual the equilibrium audit (1e-9 BW H) can see. So intensities within
-    1e-6 max(sigma, 1) of a bound are set on it, and the others (the free ones) take the
-    least-norm change that restores the balance: by the normal equations on the smaller
-    side of the free intensities' balance rows, least squares (SVD) where they fail (a
-    degenerate vertex may still be consistent). Both changes are far inside the
-    programs' own slack (1e-6 relative). An answer is not clean when the system is
-    inconsistent (to rounding: a looser test would accept a moment imbalance the audit
-    can see for light subjects under heavy loads) or the change leaves the bounds.
-    """
-    if len(u) > _ROWS_ONE_BY_ONE:
-        return _finish_batched(u, G, m, sigma)
-    x = np.empty_like(u)
-    ok = np.zeros(len(u), dtype=bool)
-    for k in range(len(u)):
-        one = _finish_one(u[k].tolist(), G[k], m[k], float(sigma[k]))
-        ok[k] = one is not None
-        x[k] = u[k] if one is None else one
-    return x, ok
-
-
 def _finish_one(u: list[float], G: np.ndarray, m: np.ndarray, sigma: float) -> np.ndarray | None:
-    """:func:`_finish` of one run, None if its answer cannot be cleaned."""
+    """One run's answer made clean (:func:`_clean`), None if it cannot be."""
     band = 1e-6 * max(sigma, 1.0)
     top = sigma - band
     # (ten values: a loop over Python floats costs less than the array operations)
@@ -253,7 +224,7 @@ def _least_norm_one(E: np.ndarray, r: np.ndarray) -> np.ndarray | None:
 def _finish_batched(
     u: np.ndarray, G: np.ndarray, m: np.ndarray, sigma: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_finish` over the batch."""
+    """:func:`_finish_one` over the batch: the answers (k, 10) and whether each is clean."""
     band = 1e-6 * np.maximum(sigma, 1.0)[:, None]
     top = sigma[:, None] - band
     low, high = u <= band, u >= top
@@ -383,29 +354,58 @@ def _least_intensities(
 def _clean(
     progs: _Programs, runs: _Runs, P: np.ndarray, tasks: list[int], sigmas: list[float]
 ) -> np.ndarray:
-    """Every solved run's intensities made clean (:func:`_finish`), (k + 1, 10) with NaN
-    rows for the others; a run whose answer cannot be (rare) is solved again tightly,
-    else clipped to the bounds. ``P`` (n, 4) holds each task's (rho, m)."""
+    """Every solved run's intensities made clean, (k + 1, 10) with NaN rows for the
+    others; a run whose answer cannot be (rare) is solved again tightly, else clipped to
+    the bounds. ``P`` (n, 4) holds each task's (rho, m), ``sigmas`` each run's intensity
+    bound.
+
+    An interior-point method stops near, not at, the bounds it meets, and meets G u = m
+    to its tolerance (1e-8 relative), which heavy loads on a light subject turn into a
+    moment residual the equilibrium audit (1e-9 BW H) can see. So intensities within
+    1e-6 max(sigma, 1) of a bound are set on it, and the others (the free ones) take the
+    least-norm change that restores the balance: by the normal equations on the smaller
+    side of the free intensities' balance rows, least squares (SVD) where they fail (a
+    degenerate vertex may still be consistent). Both changes are far inside the
+    programs' own slack (1e-6 relative). An answer is not clean when the system is
+    inconsistent (to rounding: a looser test would accept a moment imbalance the audit
+    can see for light subjects under heavy loads) or the change leaves the bounds.
+    """
     u = np.full((len(runs.x), N_MUSCLES), np.nan)
     solved = [r for r, x in enumerate(runs.x) if x is not None]
-    if not solved:
+    if len(solved) <= _ROWS_ONE_BY_ONE:
+        for r in solved:
+            i = tasks[r]
+            G, m = _G0 + P[i, 0] * _G1, P[i, 1:4]  # its row of _balance_rows
+            x = _finish_one(runs.x[r], G, m, sigmas[r])  # type: ignore[arg-type]
+            if x is None:
+                x = _again(progs, runs, r, G, m, sigmas[r])
+            if x is not None:
+                u[r] = x
         return u
     at = [tasks[r] for r in solved]
     G, m = _balance_rows(P[at, 0]), P[at, 1:4]
-    sigma = np.array([sigmas[r] for r in solved])
-    u[solved], clean = _finish(np.array([runs.x[r] for r in solved]), G, m, sigma)
+    u[solved], clean = _finish_batched(
+        np.array([runs.x[r] for r in solved]), G, m, np.array([sigmas[r] for r in solved])
+    )
     for j in np.flatnonzero(~clean).tolist():
         r = solved[j]
-        qp = progs.unique.solve_with(runs.p[r], tight_settings())
-        runs.status[r] = qp.status
-        if not qp.ok:
-            runs.x[r] = None
-            u[r] = np.nan
-            continue
-        x = np.array([qp.x])
-        u_r, again = _finish(x, G[j : j + 1], m[j : j + 1], sigma[j : j + 1])
-        u[r] = u_r[0] if again[0] else np.clip(x[0], 0.0, sigma[j])
+        again = _again(progs, runs, r, G[j], m[j], sigmas[r])
+        u[r] = np.nan if again is None else again
     return u
+
+
+def _again(
+    progs: _Programs, runs: _Runs, r: int, G: np.ndarray, m: np.ndarray, sigma: float
+) -> np.ndarray | None:
+    """Run ``r``'s uniqueness QP solved again tightly and cleaned (clipped to the bounds
+    if it still cannot be); None, and the run unsolved, if the solver fails."""
+    qp = progs.unique.solve_with(runs.p[r], tight_settings())
+    runs.status[r] = qp.status
+    if not qp.ok:
+        runs.x[r] = None
+        return None
+    x = _finish_one(qp.x, G, m, sigma)
+    return x if x is not None else np.clip(np.array(qp.x), 0.0, sigma)
 
 
 class _Reported(NamedTuple):
