@@ -164,3 +164,17 @@ def test_no_file_points_at_the_upstream_spec() -> None:
             if needle.encode("utf-8") in data:
                 offending.append(f"{path.relative_to(ROOT)}: {needle}")
     assert not offending, f"{len(offending)} occurrences, e.g. {offending[:10]}"
+
+
+def test_the_readme_lists_every_benchmark() -> None:
+    """Each runnable module of bench/ (one with a ``__main__`` block) has its line in the
+    README's Benchmarks section, and every line there names one that exists."""
+    runnable = {
+        p.stem
+        for p in (ROOT / "bench").glob("*.py")
+        if 'if __name__ == "__main__":' in p.read_text(encoding="utf-8")
+    }
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Benchmarks", 1)[1].split("\n## ", 1)[0]
+    listed = set(re.findall(r"python -m bench\.(\w+)", section))
+    assert runnable and listed == runnable
