@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gc
 import threading
+from typing import Any
 
 import pytest
 
@@ -83,6 +84,19 @@ def test_a_parallel_batch_leaves_the_collector_on(collector_on) -> None:
     assert gc.isenabled()
 
 
+def _collector_seen_by(monkeypatch, module: Any, name: str) -> list[bool]:
+    """Whether the collector was on at each call of ``module.name`` from now on."""
+    seen: list[bool] = []
+    real = getattr(module, name)
+
+    def spy(*args: Any) -> Any:
+        seen.append(gc.isenabled())
+        return real(*args)
+
+    monkeypatch.setattr(module, name, spy)
+    return seen
+
+
 def test_a_batch_job_validates_its_items_with_the_collector_paused(
     collector_on, monkeypatch
 ) -> None:
@@ -91,14 +105,7 @@ def test_a_batch_job_validates_its_items_with_the_collector_paused(
     took ~20 % longer). Errors are kept at their items' indices all the same."""
     from ssp_core import batch
 
-    seen: list[bool] = []
-    real = batch.validate
-
-    def spy(model, item):  # type: ignore[no-untyped-def]
-        seen.append(gc.isenabled())
-        return real(model, item)
-
-    monkeypatch.setattr(batch, "validate", spy)
+    seen = _collector_seen_by(monkeypatch, batch, "validate")
     good = S.WORKED_EXAMPLES["WE1"]
     r = batch.analyze_items([good, {"subject": {"sex": "robot"}}, good])
     assert seen == [False, False, False]
@@ -111,17 +118,10 @@ def test_the_encoder_builds_a_batchs_lists_with_the_collector_paused(
 ) -> None:
     from ssp_core import encode
 
-    seen: list[bool] = []
-    real = encode._per_task
-
-    def spy(cut, layout):  # type: ignore[no-untyped-def]
-        seen.append(gc.isenabled())
-        return real(cut, layout)
-
-    monkeypatch.setattr(encode, "_per_task", spy)
-    a = analyze_many([Task.from_dict(S.WORKED_EXAMPLES[k]) for k in ("WE1", "WE2")])
+    seen = _collector_seen_by(monkeypatch, encode, "_per_task")
     tasks = [Task.from_dict(S.WORKED_EXAMPLES[k]) for k in ("WE1", "WE2")]
+    listed = analyze_many(tasks)
     items = list(encode.iter_analyses(analyze_batch(tasks)))
     assert seen == [False, False]  # analyses() and iter_analyses()
     assert gc.isenabled()
-    assert items == a
+    assert items == listed
