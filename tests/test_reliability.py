@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import gc
 import json
+import os
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -256,6 +257,23 @@ def test_a_computation_whose_request_gave_up_in_line_is_never_run(make_client, m
     third = c.post("/v1/analyses", json=examples.WE3)
     assert [first.status_code, second.status_code, third.status_code] == [503, 503, 200]
     assert len(calls) == 2  # the first and the third: the second was never run
+
+
+def test_the_compute_thread_is_a_daemon_and_a_new_process_starts_its_own(make_client, monkeypatch):
+    """A stuck computation must not hold the process at exit (a daemon thread), and a
+    process forked after the thread started (its pid differs) starts a thread of its own
+    rather than queueing jobs for one that does not exist there."""
+    from app import compute
+
+    c = make_client()
+    assert c.post("/v1/analyses", json=examples.WE1).status_code == 200
+    threads = [t for t in threading.enumerate() if t.name == "ssp-compute"]
+    assert len(threads) == 1 and threads[0].daemon
+    monkeypatch.setattr(compute._slot, "_pid", -1)  # as a forked child sees it
+    assert c.post("/v1/analyses", json=examples.WE2).status_code == 200
+    assert compute._slot._pid == os.getpid()
+    started = [t for t in threading.enumerate() if t.name == "ssp-compute"]
+    assert len(started) == 2 and all(t.daemon for t in started)
 
 
 # --- garbage collection pauses ----------------------------------------------------------------
