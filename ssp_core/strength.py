@@ -28,6 +28,7 @@ from scipy.special import ndtr
 
 from .data import constants as K
 from .data import table
+from .limits import level_codes
 from .linkage import JOINTS
 from .posture import SIDES
 from .results import Strength
@@ -313,39 +314,7 @@ def verdict_codes(
     """Indices into VERDICTS (int8): 0 at or above the design limit, 1 between the limits
     (the upper one included), 2 below the upper limit; -1 where the percent is NaN. The
     limits broadcast against ``percent_capable``."""
-    # NaN compares False: 0 + 0, then -1 (booleans viewed as int8: a bool is one byte, 0
-    # or 1, and int8 arithmetic skips the casts of np.add(..., dtype=np.int8))
-    code: np.ndarray = (percent_capable < design_pct).view(np.int8) + (
-        percent_capable < upper_pct
-    ).view(np.int8)
-    code -= np.isnan(percent_capable).view(np.int8)
-    return code
-
-
-def _option_arrays(
-    opts: Sequence[StrengthOptions | None], sex: Sequence[str], n: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """Per task: the default curves' row of _COEFFICIENTS (sex x age group), the limits
-    (n, 2) and the request's tables (n, TABLE_KEYS, 2) or None when no task gives one.
-    A task's None options are the defaults."""
-    group, limits = [], []
-    tables = False
-    for s, o in zip(sex, opts, strict=True):
-        group.append(_DEFAULT_GROUP[s] if o is None else _group(s, o.age_group))
-        given = None if o is None else o.limits
-        limits.append(
-            DEFAULT_LIMITS_PCT[s] if given is None else (given.design_pct, given.upper_pct)
-        )
-        tables = tables or (o is not None and bool(o.tables))
-    group_a = np.array(group, dtype=np.intp).reshape(n)
-    limits_a = np.array(limits, dtype=float).reshape(n, 2)
-    if not tables:
-        return group_a, limits_a, None
-    requested = np.full((n, len(TABLE_KEYS), 2), np.nan)
-    for i, o in enumerate(opts):
-        for name, t in ({} if o is None else o.tables).items():
-            requested[i, _TABLE[name]] = (t.mean_nm, t.sd_nm)
-    return group_a, limits_a, requested
+    return level_codes(percent_capable < design_pct, percent_capable < upper_pct, percent_capable)
 
 
 def _defaults(sex: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
@@ -353,6 +322,27 @@ def _defaults(sex: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
     group = np.array([_DEFAULT_GROUP[s] for s in sex], dtype=np.intp).reshape(len(sex))
     limits = np.array([DEFAULT_LIMITS_PCT[s] for s in sex], dtype=float).reshape(len(sex), 2)
     return group, limits
+
+
+def _option_arrays(
+    opts: Sequence[StrengthOptions | None], sex: Sequence[str], n: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Per task: the curves' row of _COEFFICIENTS (sex x age group), the limits (n, 2)
+    and the request's tables (n, TABLE_KEYS, 2) or None when no task gives one: the
+    defaults (:func:`_defaults`) where a task's options do not say."""
+    group, limits = _defaults(sex)
+    requested = None
+    for i, (s, o) in enumerate(zip(sex, opts, strict=True)):
+        if o is None:
+            continue
+        group[i] = _group(s, o.age_group)
+        if o.limits is not None:
+            limits[i] = (o.limits.design_pct, o.limits.upper_pct)
+        for name, t in o.tables.items():
+            if requested is None:
+                requested = np.full((n, len(TABLE_KEYS), 2), np.nan)
+            requested[i, _TABLE[name]] = (t.mean_nm, t.sd_nm)
+    return group, limits, requested
 
 
 # a few tasks' defaults (a single analysis, a motion's chunk) are remembered: two arrays
