@@ -371,12 +371,13 @@ def _clean(
     can see for light subjects under heavy loads) or the change leaves the bounds.
     """
     u = np.full((len(runs.x), N_MUSCLES), np.nan)
-    solved = [r for r, x in enumerate(runs.x) if x is not None]
+    answers = [(r, x) for r, x in enumerate(runs.x) if x is not None]
+    solved = [r for r, _ in answers]
     if len(solved) <= _ROWS_ONE_BY_ONE:
-        for r in solved:
+        for r, answer in answers:
             i = tasks[r]
             G, m = _G0 + P[i, 0] * _G1, P[i, 1:4]  # its row of _balance_rows
-            x = _finish_one(runs.x[r], G, m, sigmas[r])  # type: ignore[arg-type]
+            x = _finish_one(answer, G, m, sigmas[r])
             if x is None:
                 x = _again(progs, runs, r, G, m, sigmas[r])
             if x is not None:
@@ -385,7 +386,7 @@ def _clean(
     at = [tasks[r] for r in solved]
     G, m = _balance_rows(P[at, 0]), P[at, 1:4]
     u[solved], clean = _finish_batched(
-        np.array([runs.x[r] for r in solved]), G, m, np.array([sigmas[r] for r in solved])
+        np.array([x for _, x in answers]), G, m, np.array([sigmas[r] for r in solved])
     )
     for j in np.flatnonzero(~clean).tolist():
         r = solved[j]
