@@ -63,11 +63,11 @@ class UserError(Exception):
 
 
 def _load_json(path: str) -> Any:
-    """A JSON file's value (a leading byte order mark dropped: ssp_core.interop.textfile);
-    orjson.JSONDecodeError if it is not JSON."""
+    """A JSON file's value (ssp_core.interop.textfile.read_json: a leading byte order
+    mark dropped); orjson.JSONDecodeError if it is not JSON."""
     from ssp_core.interop import textfile  # (the core is imported late: _start_worker_server)
 
-    return orjson.loads(textfile.unmarked(Path(path).read_bytes()))
+    return textfile.read_json(path)
 
 
 def _read_json(path: str, what: str) -> Any:

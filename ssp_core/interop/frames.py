@@ -24,7 +24,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import orjson
 
 from .. import landmarks as lm
 from ..errors import FormatError
@@ -176,7 +175,7 @@ def read(
     suffix = p.suffix.lower()
     subj = dict(subject or {"sex": "male", "percentile": 50.0})
     if suffix == ".json":
-        req: dict[str, Any] = orjson.loads(textfile.unmarked(p.read_bytes()))
+        req: dict[str, Any] = textfile.read_json(p)
         if rate_hz is not None:
             req["rate_hz"] = rate_hz
         return req

@@ -13,6 +13,10 @@ is does.)
 from __future__ import annotations
 
 import codecs
+from pathlib import Path
+from typing import Any
+
+import orjson
 
 #: for ``open`` and ``Path.read_text``: UTF-8, a leading mark dropped
 ENCODING = "utf-8-sig"
@@ -27,3 +31,9 @@ def decode(raw: bytes) -> str:
 def unmarked(raw: bytes) -> bytes:
     """``raw`` without a leading mark, for a parser that reads bytes (orjson)."""
     return raw[len(BOM) :] if raw.startswith(BOM) else raw
+
+
+def read_json(path: str | Path) -> Any:
+    """A JSON file's value, a leading mark dropped (orjson.JSONDecodeError if it is not
+    JSON; OSError if it cannot be read)."""
+    return orjson.loads(unmarked(Path(path).read_bytes()))
