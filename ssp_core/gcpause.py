@@ -5,14 +5,15 @@ but the collector tracks each one, and as they pile up its full passes walk all 
 again and again: with the collector on, 10 000 of bench.core's random tasks took 633 µs
 a task against 497 µs with it off, and the cost per task grew with the batch (1 000 tasks:
 692 against 575 µs). Unpickling the results of worker processes is the same: 150 against
-30 µs a task. So are a batch's validated models (an invalid item's error, with its traceback, is a
-cycle: it waits for the first pass after) and the encoder's lists: pausing it
-there too took a batch of 1 000 from 785-930 to 640-655 µs a task (bench.core, the
-batch route's work). While any thread is inside :class:`paused` the collector is off; it
-is switched back on, if it was on, when the last one leaves. Nothing is lost: whatever
-became garbage meanwhile is collected by the first pass after. The pause is process-wide:
-in the service, cycles that other threads leave (the event loop's, during a long in-process
-batch) wait for its end as well; a few seconds of them is a little memory, not a leak.
+30 µs a task. So are a batch's validated models (an invalid item's error, with its
+traceback, is a cycle: it waits for the first pass after) and the encoder's lists:
+pausing it there too took a batch of 1 000 from 785-930 to 640-655 µs a task
+(bench.core, the batch route's work). While any thread is inside :class:`paused` the
+collector is off; it is switched back on, if it was on, when the last one leaves.
+Nothing is lost: whatever became garbage meanwhile is collected by the first pass after.
+The pause is process-wide: in the service, cycles that other threads leave (the event
+loop's, during a long in-process batch) wait for its end as well; a few seconds of them
+is a little memory, not a leak.
 """
 
 from __future__ import annotations

@@ -77,7 +77,7 @@ def batch_chunk(
     r = ssp_core.analyze_items(items)
     # each answer written out before the next is built: one task's objects at a time
     results = iter(()) if r.analyses is None else ssp_core.encode.iter_analyses(r.analyses)
-    analysed = dict.fromkeys(r.rows)  # the items analysed, in order: results follows them
+    analysed = frozenset(r.rows)  # the items analysed: results follows them in order
     parts: list[tuple[bool, bytes]] = []
     for k in range(r.count):
         i = offset + k
