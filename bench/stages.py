@@ -10,7 +10,9 @@ that a change can be measured back to back against its parent::
     (cd /tmp/base && PYTHONPATH=. python -m bench.stages --quick)
 
 It also times one analysis with its array stages made free (:func:`numeric_stages_free`):
-the ratio to the floor that compiled kernels for those stages could at best reach.
+the ratio to the floor that compiled kernels for those stages could at best reach; and
+with the L4/L5 stage's Python free as well (its bare solves left): what the solver, the
+encoder and the pipeline's plumbing cost on their own.
 
 Targets: one analysis with its JSON <= 3 x its solver floor (the bare Clarabel solves it
 performs, :func:`bench.core.solver_floor_us`); strength + summary <= 10 % of one analysis;
@@ -36,7 +38,7 @@ from ssp_core import strength as strength_mod
 from ssp_core import summary as summary_mod
 from ssp_core.lowback import chaffin
 
-from .core import solver_floor_us
+from .core import _replay, _traced_solves, solver_floor_us
 from .tasks import FLOOR_LIFT, random_valid_tasks
 from .timing import median_s
 
@@ -116,11 +118,22 @@ NUMERIC_STAGES: tuple[tuple[Any, str], ...] = (
 )
 
 
+# The L4/L5 stage: with ``solves_only``, its Python (parameter vectors, cleaning, report)
+# is made free too, and only its bare Clarabel solves are left.
+SCHULTZ_STAGE: tuple[Any, str] = (analysis, "schultz_stage")
+
+
 @contextlib.contextmanager
-def numeric_stages_free(task: Task) -> Iterator[None]:
+def numeric_stages_free(task: Task, solves_only: bool = False) -> Iterator[None]:
     """While inside, the pipeline's array stages cost nothing: each answers ``task``'s
     result, recorded from one real analysis. What one analysis costs then is the floor
-    that no faster kernel for those stages (numba, C) could go under."""
+    that no faster kernel for those stages (numba, C) could go under.
+
+    ``solves_only``: the L4/L5 stage too answers its recorded result, after replaying its
+    bare Clarabel solves (the floor's); what is left is the solver, the encoder and the
+    pipeline's own plumbing (stacking, result objects, warnings, verdicts)."""
+    stages = (*NUMERIC_STAGES, SCHULTZ_STAGE) if solves_only else NUMERIC_STAGES
+    bare = _replay(_traced_solves(lambda: analyze(task)))
     recorded: dict[tuple[Any, str], Any] = {}
 
     def recording(key: tuple[Any, str], real: Callable[..., Any]) -> Callable[..., Any]:
@@ -130,16 +143,24 @@ def numeric_stages_free(task: Task) -> Iterator[None]:
 
         return fn
 
+    def solves_then(value: Any) -> Callable[..., Any]:
+        def fn(*args: Any, **kwargs: Any) -> Any:
+            bare()
+            return value
+
+        return fn
+
     with contextlib.ExitStack() as stack:
-        for key in NUMERIC_STAGES:
+        for key in stages:
             stack.enter_context(mock.patch.object(*key, recording(key, getattr(*key))))
         analyze(task)
-    if set(recorded) != set(NUMERIC_STAGES):
-        raise RuntimeError(f"the pipeline did not call {set(NUMERIC_STAGES) - set(recorded)}")
+    if set(recorded) != set(stages):
+        raise RuntimeError(f"the pipeline did not call {set(stages) - set(recorded)}")
     with contextlib.ExitStack() as stack:
-        for key in NUMERIC_STAGES:
+        for key in stages:
             value = recorded[key]
-            stack.enter_context(mock.patch.object(*key, lambda *a, _v=value, **k: _v))
+            free = solves_then(value) if key == SCHULTZ_STAGE else (lambda *a, _v=value, **k: _v)
+            stack.enter_context(mock.patch.object(*key, free))
         yield
 
 
@@ -161,19 +182,22 @@ def main() -> None:
     single = lambda: encode.analysis(analyze(task))  # noqa: E731
     stages = strength_and_summary(task)
     batch = [Task.from_dict(t) for t in random_valid_tasks(1000)]
-    singles, floors, ratios, shares, rates, bounds = [], [], [], [], [], []
+    singles, floors, ratios, shares, rates, bounds, solves_left = [], [], [], [], [], [], []
     for _ in range(rounds):
         one = _median_us(single, repeats)
         floor, n_solves = solver_floor_us(task, repeats)
         extra = _median_us(stages, repeats)
         with numeric_stages_free(task):
             rest = _median_us(single, repeats)
+        with numeric_stages_free(task, solves_only=True):
+            left = _median_us(single, repeats)
         singles.append(one)
         floors.append(floor)
         ratios.append(one / floor)
         shares.append(extra / one)
         rates.append(batch_rate(batch))
         bounds.append(rest / floor)
+        solves_left.append(left / floor)
 
     def med(xs: list[float]) -> float:
         return statistics.median(xs)
@@ -188,6 +212,7 @@ def main() -> None:
         (f"single / floor, median of {rounds} rounds", f"{med(ratios):.2f}", "≤ 3"),
         ("  its quartiles over the rounds", quartiles(ratios, ".2f"), ""),
         ("  with the array stages free (the bound of any kernel)", f"{med(bounds):.2f}", ""),
+        ("  and the L4/L5 stage's Python too (bare solves left)", f"{med(solves_left):.2f}", ""),
         ("strength + summary, share of single (%)", f"{100 * med(shares):.1f}", "≤ 10"),
         ("  its quartiles over the rounds", quartiles([100 * s for s in shares], ".1f"), ""),
         ("batch of 1000, one core (tasks/s)", f"{med(rates):.0f}", "not slower"),
