@@ -74,6 +74,9 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
         else strength_mod.disc_axes(link.pelvic_rotation_deg)  # type: ignore[attr-defined]
     )
 
+    # the fatigue verdict, which the pipeline always gives the summary (none before §19)
+    fatigue = (full.fatigue.verdict,) if hasattr(full, "fatigue") else ()
+
     def run() -> Any:
         d = strength_mod.demands(
             st.moment_nm,
@@ -95,6 +98,7 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
             s.design_pct,
             s.upper_pct,
             full.balance.status,
+            *fatigue,
         )
         return strengths_json(s), summary_json(summ)
 
