@@ -408,15 +408,16 @@ def _analyze_chunk(inp: Inputs, search: bool) -> Analyses:
         demands, sexes, bodies.mass_kg, bodies.stature_m, _strength_options(inp)
     )
     fatigue = fatigue_mod.assess(strength, list(inp.fatigue))  # §19
+    l5_verdict = verdict_codes(l5.compression_n, inp.action_n, inp.maximum_n)  # §8
+    l4_verdict = verdict_codes(mi.compression_n, inp.action_n, inp.maximum_n)
     summary = summary_mod.summarize(  # §16
         l5.compression_n,
         mi.compression_n,
-        inp.action_n,
-        inp.maximum_n,
+        l5_verdict,
+        l4_verdict,
         mi.exceeds_capacity,
         strength.percent_capable,
-        strength.design_pct,
-        strength.upper_pct,
+        strength.verdict,
         bal.status,
         fatigue.verdict,
     )
@@ -437,11 +438,11 @@ def _analyze_chunk(inp: Inputs, search: bool) -> Analyses:
         joint_force_n=st.force_n,
         joint_moment_nm=st.moment_nm,
         l5s1=l5,
-        l5s1_verdict=verdict_codes(l5.compression_n, inp.action_n, inp.maximum_n),  # §8
+        l5s1_verdict=l5_verdict,
         l4l5=L4L5(
             min_intensity=mi,
             min_compression=mc,
-            verdict=verdict_codes(mi.compression_n, inp.action_n, inp.maximum_n),
+            verdict=l4_verdict,
             load_force_local_n=force_local,
             load_moment_local_nm=moment_local,
             depth_m=inp.depth_m,

@@ -16,9 +16,7 @@ import numpy as np
 
 from .balance import STATUSES as BALANCE_STATUSES
 from .data import constants as K
-from .limits import verdict_codes
 from .results import Summary
-from .strength import verdict_codes as strength_verdict_codes
 
 COMPRESSION_MODELS = ("l5s1", "l4l5")
 STATUSES = ("acceptable", "caution", "unacceptable")
@@ -38,37 +36,42 @@ SAGITTAL_MESSAGE = (
 def summarize(
     l5s1_compression_n: np.ndarray,
     l4l5_compression_n: np.ndarray,
-    action_n: np.ndarray,
-    maximum_n: np.ndarray,
+    l5s1_verdict: np.ndarray,
+    l4l5_verdict: np.ndarray,
     exceeds_capacity: np.ndarray,
     percent_capable: np.ndarray,
-    design_pct: np.ndarray,
-    upper_pct: np.ndarray,
+    strength_verdict: np.ndarray,
     balance_status: np.ndarray,
     fatigue_verdict: np.ndarray | None = None,
 ) -> Summary:
     """The summary (docs/model.md §16) of n tasks.
 
-    Compressions (N) and limits (N) are (n,); ``l4l5_compression_n`` is the minimum-
-    intensity solution's (NaN where it has none: the L5/S1 value governs);
-    ``exceeds_capacity`` (n,) bool that solution's flag; ``percent_capable`` (n,
-    len(ENTRIES)) NaN where an entry has none; ``design_pct``, ``upper_pct`` (n,) the
-    strength limits; ``balance_status`` (n,) indices into balance.STATUSES;
+    Compressions (N) are (n,); ``l4l5_compression_n`` is the minimum-intensity
+    solution's (NaN where it has none: the L5/S1 value governs); ``l5s1_verdict`` and
+    ``l4l5_verdict`` (n,) their verdicts (limits.verdict_codes against the task's
+    limits); ``exceeds_capacity`` (n,) bool that solution's flag; ``percent_capable``
+    and ``strength_verdict`` (n, len(ENTRIES)) each entry's (strength.assess: NaN and
+    -1 where an entry has none); ``balance_status`` (n,) indices into balance.STATUSES;
     ``fatigue_verdict`` (n,) indices into fatigue.VERDICTS, -1 (or absent: for all) where
     a task has no options.fatigue (level 0: fatigue does not count).
+
+    The verdicts are those the analysis reports, not computed again: a verdict only
+    grows as the compression grows, and as the percent capable falls, so the governing
+    compression's verdict is the greater of the two models' (-1, for NaN, loses to any)
+    and the weakest joint's is the greatest of the entries'.
     """
     l4l5_governs = l4l5_compression_n > l5s1_compression_n  # NaN compares False: L5/S1
     # the greater, L5/S1's where L4/L5 has none (fmax passes over NaN; Chaffin's closed form
     # always has a value): the governing one, as np.where(l4l5_governs, ...) at half its cost
     compression = np.fmax(l5s1_compression_n, l4l5_compression_n)
-    c_verdict = verdict_codes(compression, action_n, maximum_n)
+    c_verdict = np.maximum(l5s1_verdict, l4l5_verdict)
 
     # The weakest joint: the least percent capable (fmin passes over NaN; NaN where every
     # entry is NaN), the first in ENTRIES that has it on a tie.
     weakest_pct = np.fmin.reduce(percent_capable, axis=1)
     weakest = (percent_capable == weakest_pct[:, None]).argmax(axis=1)
     weakest[np.isnan(weakest_pct)] = -1  # no entry has a percent
-    s_verdict = strength_verdict_codes(weakest_pct, design_pct, upper_pct)
+    s_verdict = strength_verdict.max(axis=1)  # -1 where no entry has one
 
     n = compression.shape[0]
     levels = np.empty((n, len(CRITERIA)), dtype=np.int8)

@@ -6,10 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from ssp_core import encode
 from ssp_core.encode import summary_json as task_json
+from ssp_core.limits import verdict_codes
 from ssp_core.strength import ENTRIES, ENTRY
+from ssp_core.strength import verdict_codes as strength_verdict_codes
 from ssp_core.summary import CRITERIA, STATUSES, sagittal_warning_mask, summarize
 
 from . import strength_pipeline as pipe
@@ -111,18 +115,61 @@ def one(
     p = np.full((1, len(ENTRIES)), np.nan)
     for k, v in (pct or {}).items():
         p[0, ENTRY[k]] = v
+    c5, c4, action, maximum = (np.array([v]) for v in (l5s1, l4l5, 3400.0, 6400.0))
     s = summarize(
-        np.array([l5s1]),
-        np.array([l4l5]),
-        np.array([3400.0]),
-        np.array([6400.0]),
+        c5,
+        c4,
+        verdict_codes(c5, action, maximum),
+        verdict_codes(c4, action, maximum),
         np.array([exceeds]),
         p,
-        np.array([design]),
-        np.array([upper]),
+        strength_verdict_codes(p, np.array([[design]]), np.array([[upper]])),
         np.array([balance], dtype=np.int8),
     )
     return task_json(s, 0)
+
+
+_percent = st.one_of(st.just(math.nan), st.floats(0.0, 100.0), st.sampled_from([25.0, 75.0, 99.0]))
+_compression = st.one_of(
+    st.just(math.nan), st.floats(0.0, 9000.0), st.sampled_from([3400.0, 6400.0])
+)
+
+
+@given(
+    c5=st.lists(_compression, min_size=1, max_size=6),
+    c4=st.lists(_compression, min_size=6, max_size=6),
+    pct=st.lists(
+        st.lists(_percent, min_size=len(ENTRIES), max_size=len(ENTRIES)), min_size=6, max_size=6
+    ),
+    limits=st.sampled_from([(99.0, 25.0), (75.0, 1.0), (50.0, 50.0)]),
+)
+def test_the_summary_s_verdicts_are_those_of_its_governing_compression_and_weakest_joint(
+    c5: list[float], c4: list[float], pct: list[list[float]], limits: tuple[float, float]
+) -> None:
+    """The summary takes each model's and each entry's verdict rather than computing
+    them again: the greater of them is the verdict of the governing compression and of
+    the weakest joint (a verdict is monotone in its value, NaN's -1 loses to any)."""
+    n = len(c5)
+    l5, l4, p = np.array(c5), np.array(c4[:n]), np.array(pct[:n])
+    action, maximum = np.full(n, 3400.0), np.full(n, 6400.0)
+    design, upper = np.full((n, 1), limits[0]), np.full((n, 1), limits[1])
+    s = summarize(
+        l5,
+        l4,
+        verdict_codes(l5, action, maximum),
+        verdict_codes(l4, action, maximum),
+        np.zeros(n, dtype=bool),
+        p,
+        strength_verdict_codes(p, design, upper),
+        np.zeros(n, dtype=np.int8),
+    )
+    governing = np.fmax(l5, l4)
+    assert s.compression_verdict.tolist() == verdict_codes(governing, action, maximum).tolist()
+    weakest = np.fmin.reduce(p, axis=1)
+    assert (
+        s.strength_verdict.tolist()
+        == strength_verdict_codes(weakest, design[:, 0], upper[:, 0]).tolist()
+    )
 
 
 def test_governing_compression() -> None:
