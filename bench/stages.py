@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import gc
+import inspect
 import statistics
 import time
 from collections.abc import Callable, Iterator
@@ -76,6 +77,12 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
 
     # the fatigue verdict, which the pipeline always gives the summary (none before §19)
     fatigue = (full.fatigue.verdict,) if hasattr(full, "fatigue") else ()
+    # the two models' verdicts, which the pipeline computes for the analysis anyway (before,
+    # the summary took the limits and computed the governing compression's verdict itself)
+    verdicts_given = "l5s1_verdict" in inspect.signature(summary_mod.summarize).parameters
+    compression_verdicts = (
+        (full.l5s1_verdict, full.l4l5.verdict) if verdicts_given else (inp.action_n, inp.maximum_n)
+    )
 
     def run() -> Any:
         d = strength_mod.demands(
@@ -91,12 +98,10 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
         summ = summary_mod.summarize(
             full.l5s1.compression_n,
             full.l4l5.min_intensity.compression_n,
-            inp.action_n,
-            inp.maximum_n,
+            *compression_verdicts,
             full.l4l5.min_intensity.exceeds_capacity,
             s.percent_capable,
-            s.design_pct,
-            s.upper_pct,
+            *((s.verdict,) if verdicts_given else (s.design_pct, s.upper_pct)),
             full.balance.status,
             *fatigue,
         )

@@ -51,3 +51,11 @@ def test_a_stage_the_pipeline_does_not_call_is_refused() -> None:
         stages.numeric_stages_free(task),
     ):
         pass
+
+
+def test_the_strength_and_summary_stage_answers_as_the_analysis_does() -> None:
+    task = Task.from_dict(FLOOR_LIFT)
+    strengths, summary = stages.strength_and_summary(task)()
+    full = encode.analysis(analyze(task))
+    assert summary == full["summary"]
+    assert strengths == [full["strength"]]
