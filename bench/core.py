@@ -35,7 +35,7 @@ def _median_us(fn: Callable[[], object], repeats: int) -> float:
     return median_s(fn, repeats) * 1e6
 
 
-def _traced_solves(run: Callable[[], object]) -> list[tuple[Any, Any]]:
+def traced_solves(run: Callable[[], object]) -> list[tuple[Any, Any]]:
     """Each Clarabel solve ``run`` performs, as a prebuilt solver and its b (to replay)."""
     progs = schultz._programs()
     programs = (progs.min_sigma, progs.min_c, progs.unique)
@@ -50,7 +50,7 @@ def _traced_solves(run: Callable[[], object]) -> list[tuple[Any, Any]]:
     return replay
 
 
-def _replay(replay: list[tuple[Any, Any]]) -> Callable[[], None]:
+def replay_solves(replay: list[tuple[Any, Any]]) -> Callable[[], None]:
     def bare() -> None:
         for solver, b in replay:
             solver.update(b=b)
@@ -65,15 +65,15 @@ def solver_floor_us(task: Task, repeats: int) -> tuple[float, int]:
     The analysis is traced once to record each solve's parameters; each solve is then
     replayed on its own prebuilt solver (same matrices and sizes) as update(b) + solve().
     """
-    replay = _traced_solves(lambda: analyze(task))
-    return _median_us(_replay(replay), repeats), len(replay)
+    replay = traced_solves(lambda: analyze(task))
+    return _median_us(replay_solves(replay), repeats), len(replay)
 
 
 def batch_floor_us(items: list[dict], repeats: int = 3) -> float:
     """The solver floor of a batch per item: every solve of the items' analysis replayed
     bare (median of ``repeats``), over the number of items."""
-    replay = _traced_solves(lambda: ssp_core.analyze_items(items))
-    return _median_us(_replay(replay), repeats) / len(items)
+    replay = traced_solves(lambda: ssp_core.analyze_items(items))
+    return _median_us(replay_solves(replay), repeats) / len(items)
 
 
 def service_batch(items: list[dict], analyzer: ParallelAnalyzer | None = None) -> bytes:

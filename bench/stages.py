@@ -3,10 +3,10 @@ and the summary (docs/model.md §15-§16, with their JSON) in it.
 
     python -m bench.stages            # prints a table; --quick for a short run
 
-It also runs on the tree before strength and the summary's JSON moved to ``encode``, so
-that a change can be measured back to back against its parent::
+To measure a change against its parent, run the parent's own copy in turn with this one
+(this machine's speed drifts over minutes)::
 
-    git archive <commit> | tar -x -C /tmp/base && cp bench/stages.py /tmp/base/bench/
+    git archive <commit> | tar -x -C /tmp/base
     (cd /tmp/base && PYTHONPATH=. python -m bench.stages --quick)
 
 It also times one analysis with its array stages made free (:func:`numeric_stages_free`):
@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import gc
-import inspect
 import statistics
 import time
 from collections.abc import Callable, Iterator
@@ -39,7 +38,7 @@ from ssp_core import strength as strength_mod
 from ssp_core import summary as summary_mod
 from ssp_core.lowback import chaffin
 
-from .core import _replay, _traced_solves, solver_floor_us
+from .core import replay_solves, solver_floor_us, traced_solves
 from .tasks import FLOOR_LIFT, random_valid_tasks
 from .timing import median_s
 
@@ -48,41 +47,14 @@ def _median_us(fn: Callable[[], object], repeats: int) -> float:
     return median_s(fn, repeats) * 1e6
 
 
-def _json_of_stages() -> tuple[Callable[[Any], Any], Callable[[Any], Any]]:
-    """The strength and summary JSON builders (in encode; before they moved there, in
-    strength and summary, so that the same benchmark measures the code before a change)."""
-    strengths = getattr(encode, "strengths_json", None) or strength_mod.batch_json  # type: ignore[attr-defined]
-    summary = getattr(encode, "summary_json", None)
-    if summary is None:
-        return strengths, lambda s: summary_mod.task_json(s, 0)  # type: ignore[attr-defined]
-    return strengths, summary
-
-
 def strength_and_summary(task: Task) -> Callable[[], Any]:
-    """The §15-§16 stages alone, and their JSON, on one task's statics as the pipeline
-    runs them."""
-    stack = getattr(analysis, "stack", None) or analysis._stack  # type: ignore[attr-defined]
-    inp = stack([task])
+    """The §15-§16 stages alone, and their JSON, on one task's statics, called as the
+    pipeline (ssp_core.analysis) calls them."""
+    inp = analysis.stack([task])
     link = linkage.build(inp.bodies, inp.posture)
     st = statics.solve(inp.bodies, link, inp.hand_force_n, inp.forced_share_right)
     full = analyze(task)
     post = inp.posture
-    strengths_json, summary_json = _json_of_stages()
-    # the disc axes: the link model's (before it carried them, the strength stage's own)
-    disc = (
-        (link.disc_compression_axis, link.disc_shear_axis)
-        if hasattr(link, "disc_shear_axis")
-        else strength_mod.disc_axes(link.pelvic_rotation_deg)  # type: ignore[attr-defined]
-    )
-
-    # the fatigue verdict, which the pipeline always gives the summary (none before §19)
-    fatigue = (full.fatigue.verdict,) if hasattr(full, "fatigue") else ()
-    # the two models' verdicts, which the pipeline computes for the analysis anyway (before,
-    # the summary took the limits and computed the governing compression's verdict itself)
-    verdicts_given = "l5s1_verdict" in inspect.signature(summary_mod.summarize).parameters
-    compression_verdicts = (
-        (full.l5s1_verdict, full.l4l5.verdict) if verdicts_given else (inp.action_n, inp.maximum_n)
-    )
 
     def run() -> Any:
         d = strength_mod.demands(
@@ -92,20 +64,22 @@ def strength_and_summary(task: Task) -> Callable[[], Any]:
             post.arm_dir,
             link.trunk_axis,
             link.shoulder_line,
-            *disc,
+            link.disc_compression_axis,
+            link.disc_shear_axis,
         )
         s = strength_mod.assess(d, (task.subject.sex,), inp.bodies.mass_kg, inp.bodies.stature_m)
         summ = summary_mod.summarize(
             full.l5s1.compression_n,
             full.l4l5.min_intensity.compression_n,
-            *compression_verdicts,
+            full.l5s1_verdict,
+            full.l4l5.verdict,
             full.l4l5.min_intensity.exceeds_capacity,
             s.percent_capable,
-            *((s.verdict,) if verdicts_given else (s.design_pct, s.upper_pct)),
+            s.verdict,
             full.balance.status,
-            *fatigue,
+            full.fatigue.verdict,
         )
-        return strengths_json(s), summary_json(summ)
+        return encode.strengths_json(s), encode.summary_json(summ)
 
     return run
 
@@ -142,7 +116,7 @@ def numeric_stages_free(task: Task, solves_only: bool = False) -> Iterator[None]
     bare Clarabel solves (the floor's); what is left is the solver, the encoder and the
     pipeline's own plumbing (stacking, result objects, warnings, verdicts)."""
     stages = (*NUMERIC_STAGES, SCHULTZ_STAGE) if solves_only else NUMERIC_STAGES
-    bare = _replay(_traced_solves(lambda: analyze(task)))
+    bare = replay_solves(traced_solves(lambda: analyze(task)))
     recorded: dict[tuple[Any, str], Any] = {}
 
     def recording(key: tuple[Any, str], real: Callable[..., Any]) -> Callable[..., Any]:

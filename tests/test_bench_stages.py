@@ -25,7 +25,7 @@ def test_with_stages_free_one_analysis_gives_the_real_answer(solves_only: bool) 
 def test_with_the_l4l5_python_free_its_bare_solves_still_run() -> None:
     task = Task.from_dict(FLOOR_LIFT)
     runs: list[int] = []
-    real_replay = stages._replay
+    real_replay = stages.replay_solves
 
     def counted(replay: list[tuple[object, object]]) -> object:
         bare = real_replay(replay)
@@ -33,7 +33,7 @@ def test_with_the_l4l5_python_free_its_bare_solves_still_run() -> None:
         return lambda: (runs.append(-1), bare())
 
     with (
-        mock.patch.object(stages, "_replay", counted),
+        mock.patch.object(stages, "replay_solves", counted),
         stages.numeric_stages_free(task, solves_only=True),
         mock.patch.object(schultz, "solve_batch") as solve_batch,
     ):
