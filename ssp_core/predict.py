@@ -78,6 +78,7 @@ BALANCE_INSET_M = float(_P["balance_inset_m"]["value"])
 SHELF_BLEND_M = float(_P["box_shelf_blend_m"]["value"])
 FLOOR_FRACTION = float(_P["strength_floor_fraction"]["value"])
 BLEND_NM = float(_P["direction_blend_nm"]["value"])
+LEAST_CALLER_STRENGTH_NM = float(_P["least_caller_strength_nm"]["value"])
 N_NODES = int(_P["quadrature_nodes"]["value"])
 N_SPLIT = int(_P["constraint_points"]["value"])
 N_REPORT = int(_P["report_points"]["value"])
@@ -1546,10 +1547,29 @@ def check_request(req: PredictRequest) -> None:
         p = getattr(req.lift, which).posture
         if p is not None:
             errs.extend(check_sagittal(p, f"/lift/{which}/posture"))
+    errs.extend(_caller_strength_errors(req))
     po = req.prediction if req.prediction is not None else PredictionOptions()
     if errs:
         raise InvalidInput.of(errs)
     _given_coefficients(po)
+
+
+def _caller_strength_errors(req: PredictRequest) -> list[FieldError]:
+    """A caller's constant strength of a predicted joint under LEAST_CALLER_STRENGTH_NM
+    (§18.4: the objective divides by it; 0 would make every motion infinitely costly)."""
+    opts = req.options.strength if req.options is not None else None
+    tables = opts.tables if opts is not None else {}
+    return [
+        field_error(
+            f"/options/strength/tables/{entry}/mean_nm",
+            f"is {tables[entry].mean_nm:g} N·m",  # type: ignore[index]
+            f"at least {LEAST_CALLER_STRENGTH_NM:g} N·m for a prediction, which divides "
+            "each joint's demand by its strength",
+        )
+        for joint in JOINTS
+        for entry in DIRECTIONS[joint]
+        if entry in tables and tables[entry].mean_nm < LEAST_CALLER_STRENGTH_NM  # type: ignore[index]
+    ]
 
 
 def _work_and_peaks(

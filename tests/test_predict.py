@@ -451,6 +451,17 @@ def _end_posture(b: dict[str, Any]) -> None:
     b["lift"]["end"]["posture"]["trunk"]["flexion_deg"] = 125.0
 
 
+def _zero_strength(b: dict[str, Any]) -> None:
+    b["options"] = {"strength": {"tables": {"hip_extension": {"mean_nm": 0.0, "sd_nm": 1.0}}}}
+
+
+def _tiny_strength(b: dict[str, Any]) -> None:
+    least = P.LEAST_CALLER_STRENGTH_NM
+    b["options"] = {
+        "strength": {"tables": {"elbow_flexion": {"mean_nm": least * 0.999, "sd_nm": 1.0}}}
+    }
+
+
 REJECTED = {
     "lateral bend": (_bend, "/lift/start/posture/trunk/lateral_bend_deg"),
     "asymmetric": (_asymmetric, "/lift/start/posture/left/upper_leg_deg"),
@@ -472,7 +483,23 @@ REJECTED = {
     "lift-off": (_lift_off, "/lift/duration_s"),
     "duration range": (_duration, "/lift/duration_s"),
     "terms range": (_terms, "/prediction/terms"),
+    "a strength of 0": (_zero_strength, "/options/strength/tables/hip_extension/mean_nm"),
+    "a strength under the least": (
+        _tiny_strength,
+        "/options/strength/tables/elbow_flexion/mean_nm",
+    ),
 }
+
+
+def test_the_least_caller_strength_is_taken(client: TestClient) -> None:
+    """At the least caller strength a prediction runs (the objective is finite), where an
+    analysis of the same table takes 0 as well."""
+    body = _we9()
+    least = P.LEAST_CALLER_STRENGTH_NM
+    body["options"] = {"strength": {"tables": {"elbow_flexion": {"mean_nm": least, "sd_nm": 1.0}}}}
+    answer = _post(client, body)
+    assert math.isfinite(answer["prediction"]["objective"])
+    assert answer["prediction"]["strength_sources"]["elbow_flexion"] == "caller_table"
 
 
 @pytest.mark.parametrize("case", list(REJECTED))
