@@ -6,9 +6,11 @@ readers (``ssp_core.interop.frames``) write their empty cells and missing marker
 way. Before the motion is validated, :func:`fill` looks at each landmark's series:
 
 - a gap of at most ``max_gap_s`` (missing frames / rate_hz; 0.1 s by default) between
-  frames that have the landmark is filled, coordinate by coordinate, by a cubic spline
-  (``scipy.interpolate.CubicSpline``, not-a-knot) through every frame that has it, as
-  motion-capture tools fill short gaps; each fill is reported (:class:`GapFilled`);
+  frames that have the landmark is filled, coordinate by coordinate: each coordinate
+  missing there by a cubic spline (``scipy.interpolate.CubicSpline``, not-a-knot)
+  through every frame that has that coordinate, as motion-capture tools fill short gaps;
+  a coordinate that is there is kept as it is. Each fill is reported (:class:`GapFilled`:
+  the frames where any coordinate of the landmark was missing);
 - a longer gap, or a gap at the start or the end (nothing to interpolate from on one
   side), is not guessed: it is a :class:`Gap` problem naming the landmark and frames.
 
@@ -92,15 +94,13 @@ def _number(v: Any) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _point(v: Any) -> np.ndarray | bool | None:
-    """A point as an array, None where it is missing, False where it is something else."""
+def _point(v: Any) -> np.ndarray | bool:
+    """A point as an array (NaN for each coordinate that is missing: all three for a
+    ``null`` point), False where it is something else."""
     if v is None:
-        return None
-    if isinstance(v, list | tuple) and len(v) == 3:
-        if any(c is None for c in v):
-            return None if all(c is None or _number(c) for c in v) else False
-        if all(_number(c) for c in v):
-            return np.asarray(v, dtype=float)
+        return np.full(3, np.nan)
+    if isinstance(v, list | tuple) and len(v) == 3 and all(c is None or _number(c) for c in v):
+        return np.array([np.nan if c is None else c for c in v], dtype=float)
     return False
 
 
@@ -135,24 +135,29 @@ def fill(data: Any, max_gap_s: float = K.MOTION_MAX_GAP_DEFAULT_S) -> Filled:
     gaps: list[Gap] = []
     for name in LANDMARKS:
         points = [_point(f["landmarks"].get(name, False)) for f in frames]
-        if any(p is False for p in points) or not any(p is None for p in points):
-            continue  # nothing missing, or something only the validation can name
-        missing = np.array([p is None for p in points])
-        have = np.flatnonzero(~missing)
-        spline = None
+        if any(p is False for p in points):
+            continue  # something only the validation can name
+        xyz = np.stack(points)  # type: ignore[arg-type]  # (n, 3), NaN where missing
+        lost = np.isnan(xyz)
+        missing = lost.any(axis=1)
+        if not missing.any():
+            continue
+        splines: dict[int, Any] = {}  # per coordinate, through the frames that have it
         for first, last in _runs(missing):
             duration_s = (last - first + 1) / rate
             at_end = first == 0 or last == n - 1
             if at_end or duration_s > max_gap_s * (1 + 1e-12):
                 gaps.append(Gap(name, first, last, duration_s, at_end))
                 continue
-            if spline is None:
-                xyz = np.stack([points[k] for k in have.tolist()])  # type: ignore[misc]
-                spline = scipy.interpolate.CubicSpline(have, xyz, axis=0)
-            frames_k = np.arange(first, last + 1)
-            values = spline(frames_k)
-            for k, v in zip(frames_k.tolist(), values, strict=True):
-                new_points.setdefault(k, {})[name] = v.tolist()
+            run = xyz[first : last + 1].copy()
+            for c in np.flatnonzero(lost[first : last + 1].any(axis=0)).tolist():
+                if c not in splines:
+                    have = np.flatnonzero(~lost[:, c])
+                    splines[c] = scipy.interpolate.CubicSpline(have, xyz[have, c])
+                rows = np.flatnonzero(lost[first : last + 1, c])
+                run[rows, c] = splines[c](first + rows)  # only what is missing
+            for k, v in zip(range(first, last + 1), run.tolist(), strict=True):
+                new_points.setdefault(k, {})[name] = v
             filled.append(GapFilled(name, first, last, duration_s))
     if not new_points:
         return Filled(data, (), tuple(gaps))

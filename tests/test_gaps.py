@@ -230,6 +230,53 @@ def test_a_cubic_path_is_filled_exactly_and_nothing_else_moves(
 
 @settings(max_examples=40, deadline=None)
 @given(
+    coef=st.lists(st.lists(_COEF, min_size=4, max_size=4), min_size=3, max_size=3),
+    lost=st.lists(st.lists(st.booleans(), min_size=3, max_size=3), min_size=1, max_size=5),
+    start=st.integers(2, 20),
+)
+def test_a_point_missing_some_coordinates_keeps_the_others(coef, lost, start) -> None:
+    """A point with ``null`` coordinates is filled coordinate by coordinate: each missing
+    one from the frames that have that coordinate (a cubic path comes back exactly), and
+    a coordinate that is there is kept bit for bit."""
+    n, rate = 30, 50.0
+    t = np.arange(n) / rate
+    paths = [sum(c * t**k for k, c in enumerate(cs)) for cs in coef]  # per coordinate
+    frames_ = [
+        {
+            "landmarks": {
+                name: [float(paths[c][k]) + j for c in range(3)] if name == "right_hand"
+                else [0.1 * j, 0.2, 1.0]
+                for j, name in enumerate(LANDMARKS)
+            }
+        }
+        for k in range(n)
+    ]  # fmt: skip
+    m = {"rate_hz": rate, "frames": frames_}
+    given_ = copy.deepcopy(m)
+    for r, mask in enumerate(lost):
+        point = given_["frames"][start + r]["landmarks"]["right_hand"]
+        for c, gone in enumerate(mask):
+            if gone:
+                point[c] = None
+    filled = gaps.fill(given_, max_gap_s=1.0)
+    assert filled.gaps == ()
+    for k in range(n):
+        got = filled.data["frames"][k]["landmarks"]["right_hand"]
+        there = given_["frames"][k]["landmarks"]["right_hand"]
+        want = m["frames"][k]["landmarks"]["right_hand"]
+        for c in range(3):
+            if there[c] is None:
+                assert got[c] == pytest.approx(want[c], abs=1e-9)
+            else:
+                assert got[c] == there[c]  # exactly what was given
+    rows = [r for r, mask in enumerate(lost) if any(mask)]
+    if rows:  # reported: the frames where any coordinate was missing
+        reported = {k for g in filled.filled for k in range(g.first_frame, g.last_frame + 1)}
+        assert reported == {start + r for r in rows}
+
+
+@settings(max_examples=40, deadline=None)
+@given(
     missing=st.lists(st.booleans(), min_size=10, max_size=40),
     max_frames=st.integers(0, 5),
 )
