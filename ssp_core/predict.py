@@ -27,7 +27,7 @@ import copy
 import functools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -1432,6 +1432,17 @@ def _check_boundary(body: Body, q_deg: np.ndarray, st: Setting, pointer: str, to
         )
 
 
+def _boundary_setting(body: Body, st: Setting) -> Setting:
+    """The setting a boundary posture is searched in: the motion's, except that with
+    ``balance: none`` the static COP is still held in the support polygon, as
+    :func:`_check_boundary` requires of every boundary posture (§18.8): without it the
+    search picked postures the check then refused, blaming a reachable grip target."""
+    if st.balance is not None:
+        return st
+    H = body.stature_m
+    return replace(st, balance=(SUPPORT_PER_H[0] * H, SUPPORT_PER_H[1] * H))
+
+
 def _boundary(
     req: PredictRequest, body: Body, st: Setting, which: Literal["start", "end"]
 ) -> BoundaryResult:
@@ -1458,7 +1469,7 @@ def _boundary(
                     )
                 ]
             )
-        found = posture_from_grip(body, (y, z), st)
+        found = posture_from_grip(body, (y, z), _boundary_setting(body, st))
         if found is None:
             raise InvalidInput.of(
                 [

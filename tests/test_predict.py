@@ -491,6 +491,26 @@ REJECTED = {
 }
 
 
+def test_a_grip_target_with_no_balance_constraint_gets_a_balanced_boundary(
+    client: TestClient,
+) -> None:
+    """With ``balance: none`` the motion has no balance constraint, but a boundary posture
+    must still have its static COP in the support polygon (§18.8): the posture found for a
+    grip target is searched there, not picked outside it and then refused."""
+    body = _we9()
+    body["lift"]["start"] = {"grip_m": [0.39, 0.1525]}
+    body["prediction"]["balance"] = "none"
+    answer = _post(client, body)
+    start = answer["prediction"]["boundaries"]["start"]
+    assert start["source"] == "predicted"
+    req = P.PredictRequest.from_dict(body)
+    b = P.body_of(req)
+    q = P.segment_angles(ssp_core.Posture.model_validate(start["posture"]))
+    cop = float(P._static(b, np.radians(q)[None]).cop_y_m[0])
+    lo, hi = (f * b.stature_m for f in P.SUPPORT_PER_H)
+    assert lo - 1e-6 <= cop <= hi + 1e-6
+
+
 def test_the_least_caller_strength_is_taken(client: TestClient) -> None:
     """At the least caller strength a prediction runs (the objective is finite), where an
     analysis of the same table takes 0 as well."""
