@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import html
+import io
 import re
 
 import pytest
@@ -70,11 +71,26 @@ def test_without_a_name_or_fatigue() -> None:
     assert report.content.UNTITLED in page and "Localized fatigue" not in page
 
 
-def test_latin1_spells_out_what_the_figures_fonts_lack() -> None:
-    from app.report.pdf import latin1
+def test_the_figure_prints_its_signs_in_the_embedded_font() -> None:
+    """The posture figure's arrows and signs print in the PDF as in the HTML (they were ?
+    in fpdf2's Latin-1 core fonts), and no core font is used at all."""
+    import pypdf
 
-    assert latin1("≤ 3 — N·m, 20 °") == "<= 3 - N·m, 20 °"
-    assert latin1("名") == "?"
+    task = ssp_core.Task.from_dict(WITH_FATIGUE)
+    svg = report.build(task).figure_svg
+    signs = sorted({c for c in svg if ord(c) > 255 and c in "←→⊙⊗⚠"})
+    assert len(signs) >= 3, signs  # the figure uses them: the test checks something
+    pdf = report.render(task, "pdf")
+    _, text = pdf_pages_and_text(pdf)
+    assert [c for c in signs if c not in text] == []
+    fonts = set()
+    for page in pypdf.PdfReader(io.BytesIO(pdf)).pages:
+        resources = page["/Resources"]
+        found = list(resources.get("/Font", {}).values())
+        for xobject in resources.get("/XObject", {}).values():
+            found += list(xobject.get_object().get("/Resources", {}).get("/Font", {}).values())
+        fonts |= {str(f.get_object()["/BaseFont"]).split("+")[-1] for f in found}
+    assert fonts and all(f.startswith("DejaVuSans") for f in fonts), fonts
 
 
 def test_a_name_beyond_latin1_prints_as_given() -> None:

@@ -5,9 +5,9 @@ The text is set in DejaVu Sans (``fonts/``, embedded as a subset: Latin, Greek,
 Cyrillic and the mathematical signs the report uses), so a task's name prints as given.
 A character the font lacks (a CJK name, say) cannot be drawn: it is shown as ``?`` and
 the report says so in its first lines, pointing to the HTML report, which shows every
-character. The posture figure is drawn by fpdf2 with its built-in fonts (Latin-1): its
-labels are the model's own, and the few signs beyond Latin-1 are written out (``≤`` as
-``<=``, ...).
+character. The posture figure is drawn by fpdf2 in the same embedded font (its SVG names
+DejaVu Sans first, the family the font is registered under), so its arrows and signs
+(← ⊙ ⊗ ⚠ ...) print as in the HTML report.
 """
 
 from __future__ import annotations
@@ -23,15 +23,11 @@ from fpdf.fonts import FontFace
 
 from .content import Bar, Report, Table
 
-_SPELLED = {
-    "≤": "<=", "≥": ">=", "−": "-", "–": "-", "—": "-", "…": "...", "‘": "'", "’": "'",
-    "“": '"', "”": '"', "√": "sqrt", "Φ": "Phi", "σ": "sigma", "μ": "mu", "α": "alpha",
-    "β": "beta", "κ": "kappa", "ρ": "rho", "θ": "theta", "φ": "phi", "±": "+/-",
-}  # fmt: skip
 _TONE_RGB = {"ok": "#4a9d4a", "warn": "#d9a21b", "bad": "#c43c3c"}
 _STATUS_RGB = {"ok": (216, 240, 216), "warn": (251, 231, 181), "bad": (246, 201, 201)}
 _HEAD = FontFace(emphasis="BOLD", fill_color=(240, 240, 240))
-_FONT = "DejaVu"
+#: the family the font is registered under: the figures' SVG names it first (figures.style)
+_FONT = "DejaVu Sans"
 _FONT_FILES = {"": "DejaVuSans.ttf", "B": "DejaVuSans-Bold.ttf", "I": "DejaVuSans-Oblique.ttf"}
 _FONT_DIR = Path(__file__).with_name("fonts")
 MISSING_GLYPH = "?"
@@ -62,20 +58,6 @@ def drawable(text: str) -> str:
     """``text`` with the characters the font lacks shown as ``?``."""
     missing = undrawable(text)
     return text if not missing else "".join(MISSING_GLYPH if c in missing else c for c in text)
-
-
-def latin1(text: str) -> str:
-    """``text`` in fpdf2's built-in fonts' Latin-1 (the figure's labels): known
-    characters spelled out, others ``?``."""
-    if text.isascii():
-        return text
-    out = []
-    for c in text:
-        if ord(c) < 256:
-            out.append(c)
-        else:
-            out.append(_SPELLED.get(c, "?"))
-    return "".join(out)
 
 
 def _bar_svg(bar: Bar) -> bytes:
@@ -181,7 +163,7 @@ def render(report: Report) -> bytes:
         doc.paragraph(line)
     doc.ln(1)
     # fpdf2 draws no <title> or <desc> (it would log each); the figure's text is kept
-    svg = _NOT_DRAWN(latin1(report.figure_svg)).encode("utf-8")
+    svg = _NOT_DRAWN(drawable(report.figure_svg)).encode("utf-8")
     doc.image(io.BytesIO(svg), x=doc.l_margin + (_PAGE_W_MM - _FIGURE_W_MM) / 2, w=_FIGURE_W_MM)
     doc.ln(1)
     doc.table_of(report.subject, (1, 1, 1, 1))
