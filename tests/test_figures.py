@@ -278,7 +278,7 @@ def test_summary_when_present_else_the_verdicts():
     assert "status-bad" in status.get("class")
     assert [e.text for e in with_class(status, "status-text")] == ["Overall: unacceptable"]
     (detail,) = with_class(status, "status-detail")
-    assert "right shoulder (42 % capable)" in detail.text
+    assert "right shoulder (42.4 % capable)" in detail.text  # as the report: 99.9 is not 100
 
 
 def synthetic_motion(frames: int = 61, rate_hz: float = 30.0) -> figure_facts.MotionFacts:

@@ -234,7 +234,7 @@ def test_the_last_input_wins_and_a_summary_is_shown(browser, server_url):
         wait_for_update(page, 0)
         expect(page.locator("#summary-status")).to_have_text("caution")
         expect(page.locator("#weakest-joint")).to_have_text(
-            "weakest: right shoulder (62 % capable)"
+            "weakest: right shoulder (61.6 % capable)"
         )
         slider = page.locator(f"#range-{FLEXION}")
         n = updates(page)

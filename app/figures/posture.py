@@ -124,7 +124,7 @@ def status(facts: PostureFacts) -> tuple[str, str, list[str]]:
             pct = s.weakest_percent_capable
             lines.append(
                 f"Weakest joint: {words(s.weakest_joint)}"
-                + (f" ({pct:.0f} % capable)" if pct is not None else "")
+                + (f" ({pct:.1f} % capable)" if pct is not None else "")  # as the report
             )
         return level(s.status), f"Overall: {words(s.status)}", lines
     verdicts = (facts.l5s1_verdict, facts.l4l5_verdict, facts.balance)

@@ -248,7 +248,7 @@
       setVerdict($("summary-status"), summary.status);
       $("weakest-joint").textContent = summary.weakest_joint
         ? "weakest: " + words(summary.weakest_joint) +
-          (summary.weakest_percent_capable != null ? " (" + Math.round(summary.weakest_percent_capable) + " % capable)" : "")
+          (summary.weakest_percent_capable != null ? " (" + summary.weakest_percent_capable.toFixed(1) + " % capable)" : "")
         : "";
     }
     showWarnings(a.warnings || []);
