@@ -4,7 +4,8 @@
 print CSS, self-contained: the styles and the posture figure are inline, nothing is
 fetched) or PDF (fpdf2: pure Python, installs from a wheel, draws the same figure from
 its SVG and needs no browser at run time). Both read the same :class:`content.Report`,
-so they carry the same words and numbers. Laid out for A4 or Letter in one or two pages.
+so they carry the same words and numbers. Laid out for A4 or Letter in one to three
+pages (three only with a long fatigue table).
 """
 
 from __future__ import annotations

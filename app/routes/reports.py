@@ -29,7 +29,7 @@ FORMAT_TEXT = "html (default): a self-contained page to print; pdf: the same rep
     responses={
         200: {
             "description": (
-                "One document laid out for A4 or Letter in one or two pages: the task's "
+                "One document laid out for A4 or Letter in one to three pages: the task's "
                 "name, the date and the ssp version; the subject and posture tables; the "
                 "posture figure; the summary in words; both low-back models with their "
                 "limits; every strength entry (demand, percent capable, verdict, as bars; "
