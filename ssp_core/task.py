@@ -476,7 +476,7 @@ class FatigueOptions(BaseModel):
             gt=0.0,
             le=fatigue_mod.CYCLE_TIME_MAX_S,
             description="Time of one work cycle. Above 0, at most "
-            f"{_fmt(fatigue_mod.CYCLE_TIME_MAX_S)} s.",
+            f"{_fmt(fatigue_mod.CYCLE_TIME_MAX_S)} s, and at most workday_s.",
             json_schema_extra={"x-unit": "s"},
         ),
     ]
@@ -515,6 +515,13 @@ class FatigueOptions(BaseModel):
 
     @model_validator(mode="after")
     def _fits(self) -> FatigueOptions:
+        if self.cycle_time_s > self.workday_s:
+            raise PydanticCustomError(
+                "fatigue_fit",
+                f"a cycle of {_fmt(self.cycle_time_s)} s is longer than the working day of "
+                f"{_fmt(self.workday_s)} s (a duty cycle is of a cycle repeated in the day)",
+                {"field": "cycle_time_s", "accepted": "cycle_time_s ≤ workday_s"},
+            )
         busy_s = self.exertions_per_cycle * self.exertion_duration_s
         if busy_s > self.cycle_time_s * (1.0 + fatigue_mod.FIT_TOLERANCE):
             raise PydanticCustomError(

@@ -187,6 +187,8 @@ def test_http_answer_conforms(client, conforms) -> None:
         ({"cycle_time_s": 10, "exertions_per_cycle": 1, "exertion_duration_s": 4,
           "workday_s": 100}, "/options/fatigue/workday_s"),
         ({"cycle_time_s": 10, "exertions_per_cycle": 1}, "/options/fatigue/exertion_duration_s"),
+        ({"cycle_time_s": 3601, "exertions_per_cycle": 1, "exertion_duration_s": 4,
+          "workday_s": 3600}, "/options/fatigue/cycle_time_s"),
     ],
 )  # fmt: skip
 def test_bad_fatigue_input_is_a_422_naming_the_field(
@@ -210,6 +212,15 @@ def test_exertions_that_just_fit_are_accepted(client) -> None:
     t = _with(WARM_UP_TASK, cycle_time_s=10, exertions_per_cycle=3, exertion_duration_s=10 / 3)
     r = client.post("/v1/analyses", json=t)
     assert r.status_code == 200 and r.json()["fatigue"]["duty_cycle_percent"] == pytest.approx(100)
+
+
+def test_a_cycle_as_long_as_the_working_day_is_accepted(client) -> None:
+    t = _with(WARM_UP_TASK, cycle_time_s=3600, exertions_per_cycle=1, exertion_duration_s=60)
+    t["options"]["fatigue"]["workday_s"] = 3600
+    r = client.post("/v1/analyses", json=t)
+    assert r.status_code == 200 and r.json()["fatigue"]["duty_cycle_percent"] == pytest.approx(
+        100 * 60 / 3600
+    )
 
 
 def test_batch_item_with_bad_fatigue(client) -> None:
