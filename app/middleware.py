@@ -53,6 +53,7 @@ SINGLE_TASK_PATHS = (
     "/v1/figures/posture",
     "/v1/motions:predict",  # a lift's end conditions: a task's size (docs/model.md §18)
     "/v1/reports",
+    "/v1/ui/analysis",  # the analyst page's own (app/routes/ui.py VIEW_PATH)
 )
 # A motion's frame (a posture or 12 landmarks, hand loads and held masses, as a client
 # writes them) is a few hundred bytes; the body limit of POST /v1/motions is this much a

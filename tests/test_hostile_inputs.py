@@ -24,7 +24,13 @@ import pytest
 
 from app import examples
 from app.errors import MAX_FIELD_ERRORS
-from app.middleware import QUERY_MAX_BYTES, TASK_MAX_BODY_BYTES
+from app.middleware import (
+    MOTION_PATHS,
+    QUERY_MAX_BYTES,
+    SINGLE_TASK_PATHS,
+    TASK_MAX_BODY_BYTES,
+)
+from app.routes import ui
 
 from .conftest import serving
 
@@ -491,9 +497,14 @@ def test_a_long_batch_of_bad_items_answers_each(client, conforms):
 def test_a_single_task_body_over_its_limit_is_413(client, problem):
     """A task is a few hundred bytes; its endpoints take 64 KiB, the batch the full limit."""
     text = json.dumps({**FULL_TASK, "padding": "x" * TASK_MAX_BODY_BYTES})
-    for endpoint in ("/v1/analyses", "/v1/lowback/l4l5"):
+    assert ui.VIEW_PATH in SINGLE_TASK_PATHS  # the page's own endpoint, not in the schema
+    for endpoint in SINGLE_TASK_PATHS:
         body = problem(post_text(client, endpoint, text), 413, "content-too-large")
         assert str(TASK_MAX_BODY_BYTES) in only_error(body)["accepted"]
+    # every operation that takes a body has its limit chosen: a task's, or a larger one
+    larger = {"/v1/analyses:batch", "/v1/imports/3dsspp", *MOTION_PATHS}
+    posts = {p for p, ops in client.app.openapi()["paths"].items() if "post" in ops}
+    assert posts <= set(SINGLE_TASK_PATHS) | larger, posts - set(SINGLE_TASK_PATHS) - larger
     r = post_text(
         client,
         "/v1/analyses:batch",
