@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import json
+from collections import Counter
 from collections.abc import Callable, Coroutine, Mapping
 from email.message import Message
 from typing import Any
@@ -117,8 +118,52 @@ def _json_charset(value: str) -> str | None:
     return str(charset)
 
 
-def check_content_type(request: Request) -> None:
-    """415 unless the body is declared JSON (``application/json`` or ``…+json``) in UTF-8."""
+@functools.lru_cache(maxsize=256)
+def _charset(value: str) -> str | None:
+    """A Content-Type value's charset parameter (lower case), None if it gives none."""
+    message = Message()
+    message["content-type"] = value
+    charset = message.get_param("charset")
+    return None if charset is None else str(charset).lower()
+
+
+def _utf8_only(request: Request, media_type: str) -> None:
+    """415 when a text body (``media_type``) declares a charset other than UTF-8: it would
+    be read as UTF-8 all the same (a Latin-1 file's accents misread, or refused as bytes)."""
+    charset = _charset(request.headers.get("content-type", ""))
+    if charset is None or charset in ("utf-8", "utf8"):
+        return
+    raise ProblemError(
+        UNSUPPORTED_MEDIA_TYPE,
+        f"{media_type} must be UTF-8, not charset={charset}",
+        [field_error("", f"charset {charset} is not accepted", f"{media_type} (UTF-8)")],
+    )
+
+
+def check_content_encoding(request: Request) -> None:
+    """415 for a body sent with a content coding (gzip, br, …): the service reads bodies
+    as they are, so a compressed one would be misread as bad UTF-8, and a plain one
+    labelled compressed would be taken on trust (RFC 9110 §15.5.16)."""
+    coding = request.headers.get("content-encoding", "").strip().lower()
+    if coding in ("", "identity"):
+        return
+    raise ProblemError(
+        UNSUPPORTED_MEDIA_TYPE,
+        f"the body must be sent uncompressed; got Content-Encoding {coding}",
+        [
+            field_error(
+                "",
+                f"Content-Encoding {coding} is not accepted",
+                "no Content-Encoding (identity)",
+            )
+        ],
+        headers={"Accept-Encoding": "identity"},
+    )
+
+
+def check_content_type(request: Request, also: str | None = None) -> None:
+    """415 unless the body is declared JSON (``application/json`` or ``…+json``) in UTF-8
+    (``also``: the operation's other media type, named in the answer)."""
     value = request.headers.get("content-type")
     headers = request.headers
     if (
@@ -127,7 +172,7 @@ def check_content_type(request: Request) -> None:
         and ("transfer-encoding" not in headers)
     ):
         return  # no body at all: validation says the body is required
-    accepted = "application/json (UTF-8)"
+    accepted = "application/json (UTF-8)" + (f" or {also} (UTF-8)" if also else "")
     charset = None if value is None else _json_charset(value)
     if charset == "":
         return
@@ -139,7 +184,8 @@ def check_content_type(request: Request) -> None:
         )
     raise ProblemError(
         UNSUPPORTED_MEDIA_TYPE,
-        f"the body must be JSON; got Content-Type {value or '(none)'}",
+        f"the body must be JSON{f' or {also}' if also else ''}; "
+        f"got Content-Type {value or '(none)'}",
         [field_error("", f"Content-Type {value or '(none)'} is not accepted", accepted)],
     )
 
@@ -161,8 +207,21 @@ def _query_names(d: Dependant) -> set[str]:
 def check_query_names(request: Request, known: list[str]) -> None:
     """422 naming every query parameter the operation does not have (a misspelt or
     misplaced one would otherwise be ignored without a word)."""
-    unknown = [name for name in dict.fromkeys(request.query_params.keys()) if name not in known]
+    names = [k for k, _ in request.query_params.multi_items()]  # each time it is given
+    unknown = [name for name in dict.fromkeys(names) if name not in known]
     if not unknown:
+        repeated = [name for name, n in Counter(names).items() if n > 1]
+        if repeated:  # which one would count is a guess: the last, silently, before
+            raise ProblemError(
+                VALIDATION,
+                validation_detail(len(repeated)),
+                [
+                    field_error(
+                        None, f"is given {Counter(names)[name]} times", "once", parameter=name
+                    )
+                    for name in repeated[:MAX_FIELD_ERRORS]
+                ],
+            )
         return
     accepted = (
         "the operation's parameters: " + ", ".join(known)
@@ -211,6 +270,14 @@ async def _read(request: Request, read: Reader, as_json: bool) -> JSONBodyReques
     ``request.state.body``."""
     raw = await request.body()
     try:
+        raw.decode("utf-8")
+    except UnicodeDecodeError as exc:  # a 400 as for JSON, before any reader sees it
+        raise ProblemError(
+            INVALID_ENCODING,
+            f"byte {exc.start} of the body is not valid UTF-8",
+            [field_error("", "is not valid UTF-8", f"{_media_type(request)} text in UTF-8")],
+        ) from None
+    try:
         value = read(raw, request.query_params)
     except FormatError as exc:
         raise ProblemError(
@@ -233,8 +300,9 @@ async def _read(request: Request, read: Reader, as_json: bool) -> JSONBodyReques
 
 
 def _only(request: Request, media_type: str) -> None:
-    """415 unless the body is declared ``media_type``."""
+    """415 unless the body is declared ``media_type`` (in UTF-8)."""
     if _media_type(request) == media_type:
+        _utf8_only(request, media_type)
         return
     value = request.headers.get("content-type", "")
     raise ProblemError(
@@ -264,14 +332,17 @@ class Route(APIRoute):
             if known is not None:
                 check_query_names(request, known)
             try:
+                if takes_body or other is not None:
+                    check_content_encoding(request)
                 if other is not None and not takes_body:
                     _only(request, other[0])
                     request = await _read(request, other[1], as_json=False)
                 elif other is not None and _media_type(request) == other[0]:
+                    _utf8_only(request, other[0])
                     request = await _read(request, other[1], as_json=True)
                 else:
                     if takes_body:
-                        check_content_type(request)
+                        check_content_type(request, other[0] if other is not None else None)
                     request = JSONBodyRequest(request.scope, request.receive)
                 return await handler(request)
             except PASS_THROUGH:

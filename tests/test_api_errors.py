@@ -323,3 +323,68 @@ def test_a_json_body_that_begins_with_a_byte_order_mark_is_read_as_without_it(cl
     got = client.post("/v1/analyses", content=b"\xef\xbb\xbf" + raw, headers=JSON)
     assert got.status_code == want.status_code == 200, got.text
     assert got.json() == want.json()
+
+
+# --- how a body is sent ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("coding", ["gzip", "br", "deflate"])
+def test_a_compressed_body_is_415_not_misread(client, problem, coding):
+    """A content coding is refused by name, whether the body is compressed or not: read
+    as it is, a gzip body was a 400 'not UTF-8' and a plain one labelled gzip was taken."""
+    import gzip
+
+    plain = json.dumps(examples.WE1).encode()
+    for body in (gzip.compress(plain), plain):
+        r = client.post("/v1/analyses", content=body, headers={**JSON, "content-encoding": coding})
+        err = only_error(problem(r, 415, "unsupported-media-type"))
+        assert coding in err["message"] and err["accepted"].startswith("no Content-Encoding")
+    ok = client.post(
+        "/v1/analyses", content=plain, headers={**JSON, "content-encoding": "identity"}
+    )
+    assert ok.status_code == 200
+
+
+@pytest.mark.parametrize(
+    ("path", "media_type", "params"),
+    [
+        ("/v1/motions", "text/csv", {"rate_hz": "30"}),
+        ("/v1/imports/3dsspp", "text/plain", {}),
+    ],
+)
+def test_a_text_body_in_another_charset_is_415(client, problem, path, media_type, params):
+    """Text bodies are read as UTF-8: one that declares another charset is refused (a
+    Latin-1 file's accents would be misread), as a JSON body's is."""
+    headers = {"content-type": f"{media_type}; charset=iso-8859-1"}
+    r = client.post(path, params=params, content=b"x", headers=headers)
+    err = only_error(problem(r, 415, "unsupported-media-type"))
+    assert "iso-8859-1" in err["message"] and "UTF-8" in err["accepted"]
+
+
+def test_a_csv_body_that_is_not_utf8_is_400_as_json_is(client, problem):
+    r = client.post(
+        "/v1/motions",
+        params={"rate_hz": "30"},
+        content=b"a,b\n\xff,1\n",
+        headers={"content-type": "text/csv"},
+    )
+    body = problem(r, 400, "invalid-encoding")
+    assert "byte 4" in body["detail"] and only_error(body)["pointer"] == ""
+
+
+def test_the_415_of_an_operation_that_takes_csv_names_both_media_types(client, problem):
+    r = client.post("/v1/motions", content=b"x", headers={"content-type": "text/plain"})
+    err = only_error(problem(r, 415, "unsupported-media-type"))
+    assert "application/json" in err["accepted"] and "text/csv" in err["accepted"]
+
+
+def test_a_query_parameter_given_twice_is_a_422_naming_it(client, problem):
+    """Which of two values would count is a guess (the last won, silently)."""
+    r = client.post(
+        "/v1/analyses:batch?fields=summary&fields=joints", json={"items": [examples.WE1]}
+    )
+    err = only_error(problem(r, 422, "validation-error"))
+    assert err == {"pointer": None, "message": "is given 2 times", "accepted": "once",
+                   "parameter": "fields"}  # fmt: skip
+    single = client.post("/v1/analyses:batch?fields=summary", json={"items": [examples.WE1]})
+    assert single.status_code == 200
