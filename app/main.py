@@ -21,6 +21,7 @@ from .middleware import (
     SINGLE_TASK_PATHS,
     TASK_MAX_BODY_BYTES,
     BodyLimitMiddleware,
+    HeadAsGetMiddleware,
     MetricsMiddleware,
     ProblemCORSMiddleware,
     motion_max_body_bytes,
@@ -151,11 +152,13 @@ def create_app(
     ui.install(app)
     app.openapi = lambda: openapi.build(app)  # type: ignore[method-assign]
 
-    # Middleware, innermost first (each add wraps the ones before): the body limits, then
+    # Middleware, innermost first (each add wraps the ones before): HEAD routed as GET,
+    # the body limits, then
     # the API key (refused before any body is read), then CORS (which answers preflights,
     # and puts its headers on the 401 and 413 too, so that a browser client can read
     # them), then the metrics, which see every response.
     task_bytes = min(settings.max_body_bytes, TASK_MAX_BODY_BYTES)
+    app.add_middleware(HeadAsGetMiddleware)
     app.add_middleware(
         BodyLimitMiddleware,
         max_bytes=settings.max_body_bytes,

@@ -1,4 +1,5 @@
-"""ASGI middleware: the request body size limit and the Prometheus request metrics."""
+"""ASGI middleware: HEAD as GET, the request body size limit and the Prometheus request
+metrics."""
 
 from __future__ import annotations
 
@@ -72,6 +73,29 @@ def motion_max_body_bytes(max_frames: int) -> int:
 # about 5 KiB URL-encoded; a longer one is refused before it is parsed (a long list of
 # bad paths would otherwise be answered by an as long list of errors).
 QUERY_MAX_BYTES = 16 * 1024
+
+
+class HeadAsGetMiddleware:
+    """HEAD answered wherever GET is (RFC 9110 §9.3.2: the same status and headers, no
+    body), for uptime checkers and caches that probe with it: FastAPI routes a GET
+    operation for GET alone, so HEAD got a 405. The request is routed as GET and the
+    body dropped here (the server, which knows the request was HEAD, sends none either);
+    the schema keeps its GET operations only."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http" or scope["method"] != "HEAD":
+            await self.app(scope, receive, send)
+            return
+
+        async def headers_only(message: Message) -> None:
+            if message["type"] == "http.response.body":
+                message = {**message, "body": b""}
+            await send(message)
+
+        await self.app({**scope, "method": "GET"}, receive, headers_only)
 
 
 class BodyLimitMiddleware:

@@ -388,3 +388,26 @@ def test_a_query_parameter_given_twice_is_a_422_naming_it(client, problem):
                    "parameter": "fields"}  # fmt: skip
     single = client.post("/v1/analyses:batch?fields=summary", json={"items": [examples.WE1]})
     assert single.status_code == 200
+
+
+@pytest.mark.parametrize(
+    "path", ["/livez", "/readyz", "/metrics", "/v1/populations", "/ui", "/docs"]
+)
+def test_head_is_answered_wherever_get_is(server_url, path):
+    """HEAD gets GET's status and headers and no body (it was a 405 but for /openapi.json),
+    through the real server, which must send no body for it."""
+    import httpx
+
+    with httpx.Client(base_url=server_url, timeout=30) as c:
+        got = c.get(path)
+        head = c.head(path)
+    assert head.status_code == got.status_code == 200
+    assert head.content == b""
+    assert head.headers["content-type"] == got.headers["content-type"]
+    if path != "/metrics":  # (its counters move between the two requests)
+        assert head.headers["content-length"] == str(len(got.content))
+
+
+def test_head_of_an_operation_without_get_is_405(client, problem):
+    r = client.head("/v1/analyses")
+    assert r.status_code == 405 and "POST" in r.headers["allow"]
