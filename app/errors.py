@@ -55,6 +55,9 @@ UNAUTHORIZED = ProblemType("unauthorized", "A valid API key is required", 401)
 CONTENT_TOO_LARGE = ProblemType("content-too-large", "The body is too large", 413)
 BATCH_TOO_LARGE = ProblemType("batch-too-large", "The batch has too many items", 413)
 MOTION_TOO_LARGE = ProblemType("motion-too-large", "The motion has too many frames", 413)
+NOT_ACCEPTABLE = ProblemType(
+    "not-acceptable", "No media type the operation answers is acceptable", 406
+)
 QUERY_TOO_LONG = ProblemType("query-too-long", "The query string is too long", 414)
 UNSUPPORTED_MEDIA_TYPE = ProblemType(
     "unsupported-media-type", "The body's media type is not accepted", 415
@@ -69,6 +72,7 @@ PROBLEM_TYPES: tuple[ProblemType, ...] = (
     INVALID_JSON,
     INVALID_ENCODING,
     UNAUTHORIZED,
+    NOT_ACCEPTABLE,
     CONTENT_TOO_LARGE,
     BATCH_TOO_LARGE,
     MOTION_TOO_LARGE,

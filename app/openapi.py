@@ -16,6 +16,7 @@ from fastapi.routing import APIRoute
 from .errors import (
     CONTENT_TOO_LARGE,
     INVALID_JSON,
+    NOT_ACCEPTABLE,
     PROBLEM_MEDIA_TYPE,
     PROBLEM_TYPES,
     QUERY_TOO_LONG,
@@ -78,6 +79,7 @@ TAGS = [
 RESPONSE_TEXT = {
     400: "Malformed JSON or invalid UTF-8.",
     401: "A valid X-API-Key is required (when the service has keys configured).",
+    406: "The Accept header admits none of the media types the operation answers.",
     413: "The body is over the size limit, the batch over its item limit, or the motion "
     "over its frame limit.",
     414: "The query string is over its size limit.",
@@ -99,6 +101,12 @@ EXAMPLE_ERRORS = {  # status -> (problem type, detail, errors) of the documented
         ],
     ),
     401: (UNAUTHORIZED, "send a valid API key in the X-API-Key header", []),
+    406: (
+        NOT_ACCEPTABLE,
+        "Accept: image/png admits none of the media types this operation answers: "
+        "application/json, text/csv",
+        [],
+    ),
     413: (
         CONTENT_TOO_LARGE,
         "the body is 20000000 bytes; the limit is 16777216 bytes",

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 from collections import Counter
 from collections.abc import Callable, Coroutine, Mapping
 from email.message import Message
@@ -35,6 +36,7 @@ from ssp_core.validation import MAX_FIELD_ERRORS
 from .errors import (
     INVALID_ENCODING,
     INVALID_JSON,
+    NOT_ACCEPTABLE,
     UNSUPPORTED_MEDIA_TYPE,
     VALIDATION,
     ProblemError,
@@ -188,6 +190,73 @@ def check_content_type(request: Request, also: str | None = None) -> None:
         f"got Content-Type {value or '(none)'}",
         [field_error("", f"Content-Type {value or '(none)'} is not accepted", accepted)],
     )
+
+
+JSON_MEDIA_TYPE = "application/json"
+
+
+@functools.lru_cache(maxsize=256)
+def _accept_ranges(value: str) -> tuple[tuple[str, str, float], ...]:
+    """An Accept header's media ranges as (type, subtype, q), in order; a range with a
+    weight that is not a number from 0 to 1 is left out (RFC 9110 §12.4.2)."""
+    out = []
+    for part in value.split(","):
+        kind, *params = (p.strip() for p in part.split(";"))
+        if not kind:
+            continue
+        q = 1.0
+        for param in params:
+            name, _, weight = param.partition("=")
+            if name.strip().lower() == "q":
+                try:
+                    q = float(weight)
+                except ValueError:
+                    q = math.nan
+        if not 0.0 <= q <= 1.0:  # (NaN too)
+            continue
+        main, _, sub = kind.lower().partition("/")
+        out.append((main, sub or "*", q))
+    return tuple(out)
+
+
+def negotiate(request: Request, offered: tuple[str, ...]) -> str:
+    """The media type of ``offered`` (the first is the default) to answer in, by the
+    request's Accept (RFC 9110 §12.5.1): each offered type takes the weight of the most
+    specific range that matches it; the highest weight above 0 wins, a tie going to the
+    range named first, then to the order of ``offered``. A 406 problem when Accept admits
+    none of them; no Accept (or an empty one) admits any."""
+    value = request.headers.get("accept", "")
+    if not value.strip():
+        return offered[0]
+    ranges = _accept_ranges(value)
+    best: tuple[float, int] | None = None
+    chosen = None
+    for media in offered:
+        main, _, sub = media.partition("/")
+        match: tuple[int, float, int] | None = None  # (specificity, q, position)
+        for pos, (r_main, r_sub, q) in enumerate(ranges):
+            if (r_main, r_sub) == (main, sub):
+                spec = 2
+            elif (r_main, r_sub) == (main, "*"):
+                spec = 1
+            elif (r_main, r_sub) == ("*", "*"):
+                spec = 0
+            else:
+                continue
+            if match is None or spec > match[0]:
+                match = (spec, q, pos)
+        if match is None or match[1] <= 0.0:
+            continue
+        key = (match[1], -match[2])
+        if best is None or key > best:
+            best, chosen = key, media
+    if chosen is None:
+        raise ProblemError(
+            NOT_ACCEPTABLE,
+            f"Accept: {value} admits none of the media types this operation answers: "
+            + ", ".join(offered),
+        )
+    return chosen
 
 
 def _query_names(d: Dependant) -> set[str]:

@@ -411,3 +411,60 @@ def test_head_is_answered_wherever_get_is(server_url, path):
 def test_head_of_an_operation_without_get_is_405(client, problem):
     r = client.head("/v1/analyses")
     assert r.status_code == 405 and "POST" in r.headers["allow"]
+
+
+@pytest.mark.parametrize(
+    ("accept", "answer"),
+    [
+        (None, "application/json"),
+        ("*/*", "application/json"),
+        ("text/csv", "text/csv"),
+        ("text/*", "text/csv"),
+        ("text/csv, application/json", "text/csv"),  # a tie: the range named first
+        ("application/json, text/csv", "application/json"),
+        ("text/csv;q=0, application/json", "application/json"),  # q=0: not acceptable
+        ("application/json;q=0.1, text/csv", "text/csv"),
+        ("text/csv;q=0.5, */*;q=0.9", "application/json"),
+        ("application/json;q=bad, text/csv", "text/csv"),  # a malformed weight: left out
+    ],
+)
+def test_the_batch_answers_the_media_type_accept_weighs_highest(client, accept, answer):
+    headers = {} if accept is None else {"accept": accept}
+    r = client.post("/v1/analyses:batch", json={"items": [examples.WE1]}, headers=headers)
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"].split(";")[0] == answer
+
+
+@pytest.mark.parametrize("accept", ["image/png", "application/json;q=0, text/csv;q=0"])
+def test_an_accept_that_admits_neither_is_406(client, problem, accept):
+    for path, kwargs in (
+        ("/v1/analyses:batch", {"json": {"items": [examples.WE1]}}),
+        ("/v1/imports/3dsspp", {"content": b"3DSSPPBATCHFILE #\n"}),
+    ):
+        headers = {"accept": accept}
+        if path.endswith("3dsspp"):
+            headers["content-type"] = "text/plain"
+        body = problem(client.post(path, headers=headers, **kwargs), 406, "not-acceptable")
+        assert accept in body["detail"] and "application/json, text/csv" in body["detail"]
+
+
+def test_a_parameter_of_the_other_answer_is_a_422_not_ignored(client, problem):
+    csv = {"accept": "text/csv"}
+    batch = {"items": [examples.WE1]}
+    cases = [
+        (client.post("/v1/analyses:batch?fields=bogus", json=batch, headers=csv), "fields"),
+        (client.post("/v1/analyses:batch?units=english", json=batch), "units"),
+        (
+            client.post(
+                "/v1/imports/3dsspp?units=english",
+                content=b"3DSSPPBATCHFILE #\n",
+                headers={"content-type": "text/plain"},
+            ),
+            "units",
+        ),
+    ]
+    for r, name in cases:
+        err = only_error(problem(r, 422, "validation-error"))
+        assert err["parameter"] == name and err["message"] == "does not apply to this answer"
+    both = client.post("/v1/analyses:batch?units=english", json=batch, headers=csv)
+    assert both.status_code == 200 and both.headers["content-type"].startswith("text/csv")

@@ -14,11 +14,18 @@ from ssp_core.interop import columns
 
 from .. import schemas, selection
 from ..compute import run_chunks, run_core, settings_of
-from ..errors import BATCH_TOO_LARGE, ProblemError, field_error, invalid_input_problem
+from ..errors import (
+    BATCH_TOO_LARGE,
+    VALIDATION,
+    ProblemError,
+    field_error,
+    invalid_input_problem,
+    validation_detail,
+)
 from ..examples import ANALYSIS_EXAMPLES, BATCH_EXAMPLES, MAX_LOAD_EXAMPLES
 from ..metrics import Metrics
 from ..openapi import problem_responses
-from ..routing import JSONResponse, Route
+from ..routing import JSON_MEDIA_TYPE, JSONResponse, Route, negotiate
 
 router = APIRouter(prefix="/v1", tags=["analyses"], route_class=Route)
 
@@ -118,14 +125,20 @@ CSV_RESPONSE = {
 
 
 def wants_csv(request: Request) -> bool:
-    """Whether the client asks for CSV: ``text/csv`` before any JSON type in ``Accept``."""
-    for part in request.headers.get("accept", "").split(","):
-        kind = part.split(";", 1)[0].strip().lower()
-        if kind == CSV_MEDIA_TYPE:
-            return True
-        if kind in ("application/json", "*/*", "application/*"):
-            return False
-    return False
+    """Whether the client asks for CSV rather than JSON (the default), by ``Accept`` with
+    its q-values (RFC 9110 §12.5.1); a 406 problem when it admits neither."""
+    return negotiate(request, (JSON_MEDIA_TYPE, CSV_MEDIA_TYPE)) == CSV_MEDIA_TYPE
+
+
+def refuse_unused(request: Request, name: str, applies: str) -> None:
+    """A 422 naming query parameter ``name`` when it is given for an answer it does not
+    shape (``applies``: what it is for), rather than ignoring it without a word."""
+    if name in request.query_params:
+        raise ProblemError(
+            VALIDATION,
+            validation_detail(1),
+            [field_error(None, "does not apply to this answer", applies, parameter=name)],
+        )
 
 
 async def batch_csv(request: Request, items: Sequence[Any], units: str) -> bytes:
@@ -155,7 +168,7 @@ FIELDS_TEXT = (
     response_model=schemas.BatchResponse,
     summary="Analyse many tasks",
     response_description="One result or problem per task, in request order.",
-    responses=problem_responses(400, 401, 413, 415, 422, 503, path="/v1/analyses:batch"),
+    responses=problem_responses(400, 401, 406, 413, 415, 422, 503, path="/v1/analyses:batch"),
     openapi_extra={"responses": CSV_RESPONSE},
 )
 async def analyze_batch(
@@ -177,7 +190,8 @@ async def analyze_batch(
 
     With `Accept: text/csv` the answer is CSV instead: one row per item (`index`, the
     columns of 3DSSPP's summary export and this model's verdicts, `error` for an item
-    that failed), in SI units or, with `units=english`, lb and in; `fields` does not apply.
+    that failed), in SI units or, with `units=english`, lb and in. `fields` is for the JSON
+    answer and `units` for the CSV: either given with the other answer is a 422.
     """
     limit = settings_of(request).batch_max_items
     n = len(batch.items)
@@ -188,9 +202,11 @@ async def analyze_batch(
             [field_error("/items", f"has {n} items", f"at most {limit} items")],
         )
     if wants_csv(request):
+        refuse_unused(request, "fields", "the JSON answer (the CSV has fixed columns)")
         body = await batch_csv(request, batch.items, units)
         _metrics(request).batch_items.observe(n)
         return Response(body, media_type=CSV_MEDIA_TYPE)
+    refuse_unused(request, "units", "the CSV answer (Accept: text/csv)")
     body, ok = await batch_items(request, batch.items, selection.parse(fields))
     metrics = _metrics(request)
     metrics.batch_items.observe(n)

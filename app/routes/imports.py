@@ -24,7 +24,7 @@ from ..errors import (
 from ..metrics import Metrics
 from ..openapi import problem_responses
 from ..routing import BODY_READERS, JSONResponse, Route
-from .analyses import CSV_MEDIA_TYPE, batch_csv, batch_items, wants_csv
+from .analyses import CSV_MEDIA_TYPE, batch_csv, batch_items, refuse_unused, wants_csv
 
 router = APIRouter(prefix="/v1", tags=["imports"], route_class=Route)
 
@@ -149,7 +149,7 @@ def _check_size(request: Request, n: int) -> None:
     summary="Import a 3DSSPP batch file",
     response_description="The tasks, a note per task, the problems; with analyze=true the "
     "analyses.",
-    responses=problem_responses(400, 401, 413, 415, 422, 503, path=PATH),
+    responses=problem_responses(400, 401, 406, 413, 415, 422, 503, path=PATH),
     openapi_extra=_BODY_DOC,
 )
 async def import_3dsspp(
@@ -180,6 +180,7 @@ async def import_3dsspp(
     if csv:
         body = await batch_csv(request, imported.tasks, units)
         return Response(body, media_type=CSV_MEDIA_TYPE)
+    refuse_unused(request, "units", "the CSV answer (Accept: text/csv)")
     head = {"tasks": imported.tasks, "notes": imported.notes, "problems": imported.problems}
     if not analyze:
         return JSONResponse(head)
