@@ -69,6 +69,16 @@ def fmt(x: float) -> str:
     return f"{x:g}"
 
 
+def fmt_given(x: float) -> str:
+    """A value the client sent, as the messages print it: ``%g`` unless that rounds it
+    (then Python's shortest exact form), so that 180.0000001 is not "180 is out of range"
+    beside "a number from 0 to 180"."""
+    short = fmt(x)
+    if float(short) == x:
+        return short
+    return str(x) if isinstance(x, int) else repr(float(x))
+
+
 def _strip(tp: Any) -> Any:
     """``tp`` without ``Annotated`` wrappers and without ``None`` in a union."""
     while True:
@@ -254,7 +264,7 @@ _RANGE_ERRORS = ("less_than_equal", "greater_than_equal", "less_than", "greater_
 def _message(etype: str, err: Mapping[str, Any]) -> str:
     inp = err.get("input")
     if etype in _RANGE_ERRORS:
-        return f"{fmt(inp) if isinstance(inp, int | float) else inp} is out of range"
+        return f"{fmt_given(inp) if isinstance(inp, int | float) else inp} is out of range"
     if (
         etype in ("float_type", "finite_number")
         and isinstance(inp, int)

@@ -280,6 +280,22 @@ def test_a_negative_size_is_422(client, problem, path, body_path):
     assert (error["pointer"], error["message"]) == (pointer(body_path), "-0.2 is out of range")
 
 
+@pytest.mark.parametrize(
+    ("body_path", "value", "said"),
+    [
+        (("posture", "trunk", "flexion_deg"), 180.0000001, "180.0000001"),
+        (("subject", "percentile"), 99.0000004, "99.0000004"),
+        (("posture", "trunk", "flexion_deg"), 200.0, "200"),  # a round value stays short
+    ],
+)
+def test_a_value_just_past_its_bound_is_said_as_sent(client, problem, body_path, value, said):
+    """The message does not round the value onto its bound ("180 is out of range" beside
+    "a number from 0 to 180")."""
+    r = client.post("/v1/analyses", json=changed(FULL_TASK, body_path, value))
+    error = only_error(problem(r, 422, "validation-error"))
+    assert error["message"] == f"{said} is out of range"
+
+
 def _angle_id(case: tuple) -> str:
     return pointer(case[0])
 
