@@ -25,8 +25,9 @@ from ssp_core import InvalidInput
 from ssp_core.data import constants as K
 from ssp_core.validation import (
     MAX_FIELD_ERRORS,
-    MESSAGES,
+    fmt,
     is_model,
+    message,
     pydantic_errors,
     unknown_field_errors,
 )
@@ -231,7 +232,7 @@ def request_validation_errors(
             out.append(
                 field_error(
                     None,
-                    MESSAGES.get(err.get("type", "")) or str(err.get("msg", "is not valid")),
+                    message(err.get("type", ""), err),
                     parameter_accepted(err),
                     parameter=str(loc[1]) if len(loc) > 1 else "",
                 )
@@ -265,7 +266,7 @@ def parameter_accepted(err: Mapping[str, Any]) -> str:
               "greater_than": "more than", "less_than": "less than"}  # fmt: skip
     if kind in bounds:
         (value,) = [v for k, v in ctx.items() if k in ("ge", "le", "gt", "lt")] or [""]
-        return f"a number {bounds[kind]} {value}"
+        return f"a number {bounds[kind]} {fmt(value) if isinstance(value, int | float) else value}"
     return {
         "float_parsing": "a number",
         "int_parsing": "an integer",

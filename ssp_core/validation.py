@@ -9,6 +9,8 @@ fields), so a range stated once in :mod:`ssp_core.data.constants` shows up every
 
 from __future__ import annotations
 
+import contextlib
+import math
 import types
 import typing
 from collections.abc import Iterable, Mapping, Sequence
@@ -168,7 +170,8 @@ def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
     if tp is float or tp is int:
         return "a number"
     if tp is str:
-        return "a string"
+        most = next((m.max_length for m in metadata if isinstance(m, annotated_types.MaxLen)), None)
+        return "a string" if most is None else f"a string of at most {most} characters"
     if tp is bool:
         return "true or false"
     return "see the schema"
@@ -257,12 +260,22 @@ MESSAGES = {  # pydantic error type -> our message (None: keep pydantic's)
     "literal_error": "is not one of the accepted values",
     "too_short": "has too few items",
     "too_long": "has too many items",
+    "string_too_long": "is too long",
+    "bool_parsing": "is not true or false",
+    "float_parsing": "is not a number",
+    "int_parsing": "is not an integer",
 }
 _RANGE_ERRORS = ("less_than_equal", "greater_than_equal", "less_than", "greater_than")
 
 
-def _message(etype: str, err: Mapping[str, Any]) -> str:
+def message(etype: str, err: Mapping[str, Any]) -> str:
+    """Our message for one of pydantic's errors (of a body field or a query parameter)."""
     inp = err.get("input")
+    if isinstance(inp, str) and etype in _RANGE_ERRORS:  # a query parameter, as text
+        with contextlib.suppress(ValueError):
+            inp = float(inp)
+    if isinstance(inp, float) and math.isnan(inp):
+        return MESSAGES["finite_number"]
     if etype in _RANGE_ERRORS:
         return f"{fmt_given(inp) if isinstance(inp, int | float) else inp} is out of range"
     if (
@@ -314,12 +327,12 @@ def pydantic_errors(
             accepted = ctx.get("accepted", "see the schema")
         else:
             accepted = ctx.get("accepted") or describe(at.tp, at.name, at.field)
-        message = _message(etype, err)
+        text = message(etype, err)
         pointer = join_pointer(*tokens)
-        if (pointer, message) in seen:
+        if (pointer, text) in seen:
             continue
-        seen.add((pointer, message))
-        out.append(field_error(pointer, message, accepted))
+        seen.add((pointer, text))
+        out.append(field_error(pointer, text, accepted))
     return out
 
 

@@ -468,3 +468,26 @@ def test_a_parameter_of_the_other_answer_is_a_422_not_ignored(client, problem):
         assert err["parameter"] == name and err["message"] == "does not apply to this answer"
     both = client.post("/v1/analyses:batch?units=english", json=batch, headers=csv)
     assert both.status_code == 200 and both.headers["content-type"].startswith("text/csv")
+
+
+def test_a_name_too_long_says_its_limit(client, problem):
+    r = client.post("/v1/reports", json={**examples.WE1, "name": "x" * 201})
+    assert only_error(problem(r, 422, "validation-error")) == {
+        "pointer": "/name",
+        "message": "is too long",
+        "accepted": "a string of at most 200 characters",
+    }
+
+
+def test_a_query_parameter_error_is_in_the_services_words(client, problem):
+    r = client.post(
+        "/v1/imports/3dsspp?analyze=maybe",
+        content=b"3DSSPPBATCHFILE #\n",
+        headers={"content-type": "text/plain"},
+    )
+    assert only_error(problem(r, 422, "validation-error")) == {
+        "pointer": None,
+        "message": "is not true or false",
+        "accepted": "true or false",
+        "parameter": "analyze",
+    }
