@@ -53,6 +53,7 @@ class ProblemType:
 INVALID_JSON = ProblemType("invalid-json", "The body is not well-formed JSON", 400)
 INVALID_ENCODING = ProblemType("invalid-encoding", "The body is not valid UTF-8", 400)
 UNAUTHORIZED = ProblemType("unauthorized", "A valid API key is required", 401)
+BODY_TIMEOUT = ProblemType("body-timeout", "The body did not arrive in time", 408)
 CONTENT_TOO_LARGE = ProblemType("content-too-large", "The body is too large", 413)
 BATCH_TOO_LARGE = ProblemType("batch-too-large", "The batch has too many items", 413)
 MOTION_TOO_LARGE = ProblemType("motion-too-large", "The motion has too many frames", 413)
@@ -74,6 +75,7 @@ PROBLEM_TYPES: tuple[ProblemType, ...] = (
     INVALID_ENCODING,
     UNAUTHORIZED,
     NOT_ACCEPTABLE,
+    BODY_TIMEOUT,
     CONTENT_TOO_LARGE,
     BATCH_TOO_LARGE,
     MOTION_TOO_LARGE,

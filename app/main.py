@@ -166,6 +166,7 @@ def create_app(
             **{path: task_bytes for path in SINGLE_TASK_PATHS},
             **{path: motion_max_body_bytes(settings.motion_max_frames) for path in MOTION_PATHS},
         },
+        body_timeout_s=settings.body_timeout_s,
     )
     app.add_middleware(ApiKeyGuard, keys=app.state.api_keys)
     if settings.cors_origins:

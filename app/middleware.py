@@ -3,6 +3,7 @@ metrics."""
 
 from __future__ import annotations
 
+import asyncio
 import time
 from collections.abc import Callable, Iterable, Mapping
 
@@ -12,6 +13,7 @@ from starlette.responses import Response
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from .errors import (
+    BODY_TIMEOUT,
     CONTENT_TOO_LARGE,
     QUERY_TOO_LONG,
     ProblemError,
@@ -30,6 +32,16 @@ class BodyTooLarge(ProblemError):
             [field_error("", f"is {seen}", f"at most {limit} bytes")],
             # the rest of the body is not read: the connection cannot carry another request
             headers={"Connection": "close"},
+        )
+
+
+class BodyTimeout(ProblemError):
+    def __init__(self, timeout_s: float) -> None:
+        super().__init__(
+            BODY_TIMEOUT,
+            f"no part of the body arrived for {timeout_s:g} s; send the whole body at once",
+            [field_error("", f"stopped arriving for {timeout_s:g} s", "the whole body")],
+            headers={"Connection": "close"},  # the rest of the body is not awaited
         )
 
 
@@ -104,7 +116,10 @@ class BodyLimitMiddleware:
 
     A declared ``Content-Length`` over the limit is refused before the app runs; a body
     that streams past the limit (chunked, or a Content-Length that lies) is cut off at
-    the first chunk that crosses it.
+    the first chunk that crosses it. A body whose next part does not arrive within
+    ``body_timeout_s`` (a client that stopped mid-body) is a 408, its connection closed.
+    (A request whose head never completes does not reach the app: the server, or a proxy
+    in front of it, must time that out.)
     """
 
     def __init__(
@@ -113,11 +128,13 @@ class BodyLimitMiddleware:
         max_bytes: int,
         per_path: Mapping[str, int] | None = None,
         max_query_bytes: int = QUERY_MAX_BYTES,
+        body_timeout_s: float = 30.0,
     ) -> None:
         self.app = app
         self.max_bytes = max_bytes
         self.per_path = dict(per_path or {})
         self.max_query_bytes = max_query_bytes
+        self.body_timeout_s = body_timeout_s
 
     def limit(self, scope: Scope) -> int:
         path: str = scope["path"]
@@ -142,14 +159,23 @@ class BodyLimitMiddleware:
 
         received = 0
         started = False
+        body_done = False
 
         async def limited_receive() -> Message:
-            nonlocal received
-            message = await receive()
+            nonlocal received, body_done
+            if body_done:  # (waiting for a disconnect: no time limit)
+                return await receive()
+            try:
+                message = await asyncio.wait_for(receive(), self.body_timeout_s)
+            except TimeoutError:
+                raise BodyTimeout(self.body_timeout_s) from None
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
                 if received > limit:
                     raise BodyTooLarge(limit, f"over {limit} bytes")
+                body_done = not message.get("more_body", False)
+            else:
+                body_done = True
             return message
 
         async def watched_send(message: Message) -> None:
@@ -160,7 +186,7 @@ class BodyLimitMiddleware:
 
         try:
             await self.app(scope, limited_receive, watched_send)
-        except BodyTooLarge as exc:  # raised outside a route's error handling
+        except (BodyTooLarge, BodyTimeout) as exc:  # raised outside a route's error handling
             if started:
                 raise
             await self._refuse(exc, scope, send)

@@ -82,6 +82,14 @@ class Settings(BaseSettings):
         gt=0,
         description="longest a computation may run before the request gets a 503, s",
     )
+    body_timeout_s: float = Field(
+        default=30.0,
+        gt=0,
+        le=3600,
+        description="longest wait for the next part of a request body before the request "
+        "gets a 408 and its connection is closed, s (a client that stops sending mid-body "
+        "would otherwise hold its connection for ever)",
+    )
 
     @field_validator("cors_origins", "api_keys", mode="before")
     @classmethod

@@ -491,3 +491,32 @@ def test_a_query_parameter_error_is_in_the_services_words(client, problem):
         "accepted": "true or false",
         "parameter": "analyze",
     }
+
+
+def test_a_body_that_stops_arriving_is_408_and_closed():
+    """A client that stops mid-body (Content-Length 200, 20 bytes sent) gets a 408 problem
+    and its connection closed after ``body_timeout_s``, instead of holding it for ever."""
+    import socket
+    import time
+
+    from app.main import create_app
+    from app.settings import Settings
+
+    from .conftest import serving
+
+    app = create_app(Settings(body_timeout_s=0.5))
+    with serving(app) as port, socket.create_connection(("127.0.0.1", port), timeout=10) as s:
+        t0 = time.monotonic()
+        s.sendall(
+            b"POST /v1/analyses HTTP/1.1\r\nhost: x\r\ncontent-type: application/json\r\n"
+            b"content-length: 200\r\n\r\n" + b'{"subject": {"sex": '
+        )
+        answer = b""
+        while chunk := s.recv(65536):  # until the server closes the connection
+            answer += chunk
+        waited = time.monotonic() - t0
+    head, _, body = answer.partition(b"\r\n\r\n")
+    assert head.startswith(b"HTTP/1.1 408"), answer[:200]
+    assert b"application/problem+json" in head.lower()
+    assert json.loads(body)["type"] == "urn:ssp:problem:body-timeout"
+    assert 0.4 < waited < 8  # (an upper bound only against a hang: not a timing test)
