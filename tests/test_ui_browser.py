@@ -139,7 +139,19 @@ def test_sliders_drive_the_figure_and_numbers(browser, server_url, image_dir):
         page.locator("#motion-upload").set_input_files(str(motion_file))
         expect(page.locator("#motion-result")).to_contain_text("71 frames")
         expect(page.locator("#motion-figure svg #chart-compression")).to_have_count(1)
+        # a file that is not a motion: its problem on the motion's line; the analysis,
+        # still that of the form's values, is not marked out of date
+        not_a_motion = image_dir / "not-a-motion.json"
+        not_a_motion.write_text(json.dumps({"subject": {"sex": "male", "percentile": 50}}))
+        page.locator("#motion-upload").set_input_files(str(not_a_motion))
+        expect(page.locator("#motion-result")).to_contain_text("Not done")
+        expect(page.locator("#motion-result")).to_contain_text("/frames: is required")
+        expect(page.locator("#motion-figure svg")).to_have_count(0)
+        expect(page.locator("#stale-note")).to_be_hidden()
+        expect(page.locator("#problem")).to_be_hidden()
+        assert "stale" not in (page.locator("#numbers").get_attribute("class") or "")
         motion_file.unlink()
+        not_a_motion.unlink()
     finally:
         context.close()
     assert watch.page_errors == []

@@ -303,6 +303,21 @@
     return (problem.title || "Not analysed") + (problem.detail ? ": " + problem.detail : "");
   }
 
+  // A problem of an extra (the maximum load, an uploaded motion) in its own result line:
+  // it says nothing of the form's values, so the numbers are not marked out of date.
+  function extraProblemText(problem) {
+    const errors = (problem.errors || []).slice(0, 4).map((e) =>
+      (e.pointer || e.parameter || "the request") + ": " + e.message +
+      (e.accepted ? " (accepted: " + e.accepted + ")" : ""));
+    return [(problem.title || "Failed") + (problem.detail ? ": " + problem.detail : "")]
+      .concat(errors).join(" · ");
+  }
+
+  function showExtraProblem(out, problem) {
+    if (problem.status === 401) { showProblem(problem); return; }  // the page's key
+    out.textContent = "Not done: " + extraProblemText(problem);
+  }
+
   function showProblem(problem) {
     document.querySelectorAll(".field-error").forEach((node) => { node.textContent = ""; });
     document.querySelectorAll(".field.invalid").forEach((node) => node.classList.remove("invalid"));
@@ -344,8 +359,7 @@
             (r.binding ? " (bound by " + words(r.binding) + ")" : "") +
             (warned.length ? "; warnings there: " + [...new Set(warned)].join(", ") : "");
         } catch (err) {
-          out.textContent = "";
-          showProblem(err.problem || { title: String(err), errors: [] });
+          showExtraProblem(out, err.problem || { title: String(err), errors: [] });
         }
       });
     }
@@ -374,7 +388,10 @@
             }
           }
         } catch (err) {
-          showProblem(err.problem || { title: "The motion file could not be read", detail: String(err), errors: [] });
+          $("motion-section").hidden = false;
+          $("motion-figure").replaceChildren();
+          showExtraProblem($("motion-result"), err.problem ||
+            { title: "The motion file could not be read", detail: String(err), errors: [] });
         }
       });
     }
