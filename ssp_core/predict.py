@@ -1706,6 +1706,18 @@ def _predict(req: PredictRequest) -> Prediction:
                 "field": "/prediction/min_ground_reaction_bw",
             }
         )
+    # A solved motion that breaks its constraints is said so; a given trajectory is only
+    # evaluated, its margins reported as they are (the worked examples' baselines, WE10's
+    # through the shelf, carry no such warning: docs/model.md §18.7)
+    broken = _broken_constraints(margins) if sol.status != "not_run" else []
+    if broken:
+        warnings.append(
+            {
+                "code": "constraints_not_kept",
+                "message": "the motion breaks its constraints: " + "; ".join(broken),
+                "field": "/prediction",
+            }
+        )
     prov = sorted(k for k, v in body.strength.sources.items() if v == "provisional")
     if prov:
         warnings.append(
@@ -1753,18 +1765,60 @@ def _predict(req: PredictRequest) -> Prediction:
     return Prediction(motion, prediction, warnings)
 
 
-def lift_off_error(exc: InvalidInput) -> InvalidInput:
-    """The motion analysis's rejection of a frame, as the prediction's: too fast a lift."""
+# constraint_margins' entries that are the motion's geometry and ranges, by what they
+# say (the balance and the ground reaction have warnings of their own)
+_MARGIN_WORDS = {
+    "joint_ranges_deg": ("the joint ranges", "deg", math.degrees(VIOLATION_TOL)),
+    "knee_clearance_m": ("the knee clearance", "m", VIOLATION_TOL),
+    "floor_m": ("the floor (the box below it)", "m", VIOLATION_TOL),
+    "shelf_m": ("the shelf (the box inside it)", "m", VIOLATION_TOL),
+}
+
+
+def _broken_constraints(margins: Mapping[str, float | None]) -> list[str]:
+    """Each of the motion's range and box constraints it breaks, by how much."""
+    return [
+        f"{words} by {-value:.4g} {unit}"
+        for key, (words, unit, tol) in _MARGIN_WORDS.items()
+        if (value := margins.get(key)) is not None and value < -tol
+    ]
+
+
+def lift_off_error(exc: InvalidInput, given: bool = False) -> InvalidInput:
+    """The motion analysis's rejection of a frame, as the prediction's: too fast a lift;
+    ``given``: the request gave the trajectory (``prediction.coefficients_rad``), which is
+    then what to change."""
+    why = f"the predicted motion cannot be analysed ({exc.pointer}: {exc.message})"
+    if given:
+        return InvalidInput.of(
+            [
+                field_error(
+                    "/prediction/coefficients_rad",
+                    why.replace("predicted", "given"),
+                    "a gentler trajectory, a longer duration or a lighter load (these "
+                    "coefficients lift the subject off)",
+                )
+            ],
+            kind="task",
+        )
     return InvalidInput.of(
         [
             field_error(
                 "/lift/duration_s",
-                f"the predicted motion cannot be analysed ({exc.pointer}: {exc.message})",
+                why,
                 "a longer duration or a lighter load (the motion lifts the subject off)",
             )
         ],
         kind="task",
     )
+
+
+def given_trajectory(pred: Prediction) -> bool:
+    """Whether ``pred`` evaluated a trajectory the request gave (nothing was solved) other
+    than the baseline (all zeros: its lift is the duration's and the load's doing)."""
+    given = pred.prediction["solver"]["status"] == "not_run"
+    rows = pred.prediction["coefficients_rad"].values()
+    return bool(given and any(c != 0.0 for row in rows for c in row))
 
 
 def answer(pred: Prediction, analysis: dict[str, Any]) -> dict[str, Any]:
@@ -1795,7 +1849,7 @@ def predict_lift(request: PredictRequest | Mapping[str, Any]) -> dict[str, Any]:
     try:
         analysis = encode.motion(analyze_motion(pred.motion))
     except InvalidInput as exc:
-        raise lift_off_error(exc) from None
+        raise lift_off_error(exc, given_trajectory(pred)) from None
     return answer(pred, analysis)
 
 

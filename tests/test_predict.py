@@ -439,6 +439,11 @@ def _lift_off(b: dict[str, Any]) -> None:
     b["lift"]["duration_s"] = 0.3
 
 
+def _lift_off_given(b: dict[str, Any]) -> None:
+    b["lift"]["duration_s"] = 1.5
+    b["prediction"]["coefficients_rad"]["trunk"] = [3.0, 0.0, 0.0, 0.0]
+
+
 def _duration(b: dict[str, Any]) -> None:
     b["lift"]["duration_s"] = 20.0
 
@@ -481,6 +486,7 @@ REJECTED = {
     "coefficient row": (_row, "/prediction/coefficients_rad/trunk"),
     "too few frames": (_few_frames, "/rate_hz"),
     "lift-off": (_lift_off, "/lift/duration_s"),
+    "lift-off by the given trajectory": (_lift_off_given, "/prediction/coefficients_rad"),
     "duration range": (_duration, "/lift/duration_s"),
     "terms range": (_terms, "/prediction/terms"),
     "a strength of 0": (_zero_strength, "/options/strength/tables/hip_extension/mean_nm"),
@@ -626,3 +632,20 @@ def test_exact_derivatives_agree_with_central_differences(name: str) -> None:
             assert float(np.max(np.abs(got - want))) <= 1e-6 * scale, f
         flat = fd.grad(np.stack([P._flat(batch, i) for i in range(batch.objective.shape[0])]))
         assert float(np.max(np.abs(exact.flat() - flat))) <= 1e-6 * float(np.max(np.abs(flat)))
+
+
+def test_broken_constraints_are_named_by_how_much() -> None:
+    tol = P.VIOLATION_TOL
+    margins = {
+        "joint_ranges_deg": -2.5,
+        "balance_m": -1.0,  # (the balance has its own warning)
+        "ground_reaction_bw": -1.0,
+        "knee_clearance_m": -0.5 * tol,  # within the tolerance: kept
+        "floor_m": -0.01,
+        "shelf_m": None,  # no shelf
+    }
+    assert P._broken_constraints(margins) == [
+        "the joint ranges by 2.5 deg",
+        "the floor (the box below it) by 0.01 m",
+    ]
+    assert P._broken_constraints({k: 0.0 for k in margins}) == []

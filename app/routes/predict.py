@@ -45,7 +45,8 @@ async def predict_motion(
     symmetric, outside the joint ranges, out of balance, with the box in the knees or the
     floor; an unreachable grip target; a box inside the shelf at an end; fewer than 10
     frames (`/rate_hz`); `prediction.coefficients_rad` rows of the wrong length; a
-    predicted motion that lifts the subject off (`/lift/duration_s`).
+    predicted motion that lifts the subject off (`/lift/duration_s`; a given trajectory that
+    does: `/prediction/coefficients_rad`).
     """
     metrics: Metrics = request.app.state.metrics
     try:
@@ -57,6 +58,6 @@ async def predict_motion(
     try:
         analysis = await motion_result(request, motion, False)
     except ssp_core.InvalidInput as exc:
-        raise predict_mod.lift_off_error(exc) from None
+        raise predict_mod.lift_off_error(exc, predict_mod.given_trajectory(pred)) from None
     result: dict[str, Any] = predict_mod.answer(pred, analysis)
     return JSONResponse(result)
