@@ -28,12 +28,12 @@ import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import scipy.optimize
 from numpy.polynomial import Legendre, Polynomial
-from pydantic import Field, model_validator
+from pydantic import BeforeValidator, Field, model_validator
 from pydantic_core import PydanticCustomError
 from threadpoolctl import ThreadpoolController
 
@@ -45,7 +45,7 @@ from .errors import FieldError, InvalidInput
 from .landmarks import ANGLES, posture_dict
 from .linkage import pelvic_rotation_deg
 from .posture import SIDES
-from .task import Options, Posture, RequestModel, Subject, quantity
+from .task import Options, Posture, RequestModel, Subject, integral, quantity
 from .validation import field_error, validate
 
 _P = table("prediction")
@@ -191,7 +191,11 @@ class Coefficients(RequestModel):
 class PredictionOptions(RequestModel):
     """How the motion is predicted; every field has a default."""
 
-    terms: int = Field(default=4, ge=1, le=8, description="K, basis terms per segment, 1 to 8.")
+    terms: Annotated[
+        int,
+        Field(ge=1, le=8, description="K, basis terms per segment, 1 to 8."),
+        BeforeValidator(integral),  # 4.0 is 4, as JSON Schema reads an integer
+    ] = 4
     smoothness_weight: float = quantity(
         (0.0, 1.0),
         "",

@@ -448,7 +448,7 @@ LimitsChoice = Annotated[
 ]
 
 
-def _integral(value: Any) -> Any:
+def integral(value: Any) -> Any:
     """A JSON number with no fraction (``2.0``) is an integer, as JSON Schema reads it."""
     if isinstance(value, float) and value.is_integer():
         return int(value)
@@ -488,7 +488,7 @@ class FatigueOptions(BaseModel):
             description="How many times the posture is held in one cycle. An integer from "
             f"{fatigue_mod.EXERTIONS_RANGE[0]} to {fatigue_mod.EXERTIONS_RANGE[1]}.",
         ),
-        BeforeValidator(_integral),
+        BeforeValidator(integral),
     ]
     exertion_duration_s: Annotated[
         float,

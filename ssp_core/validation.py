@@ -127,18 +127,26 @@ def _bounds(metadata: Iterable[Any]) -> tuple[Any, bool, Any, bool]:
     return lo, lo_open, hi, hi_open
 
 
-def range_text(lo: Any, hi: Any, unit: str, lo_open: bool = False, hi_open: bool = False) -> str:
-    """``accepted`` for a bounded number: "a number from 0 to 180 deg" and its kin."""
+def range_text(
+    lo: Any,
+    hi: Any,
+    unit: str,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    kind: str = "a number",
+) -> str:
+    """``accepted`` for a bounded number: "a number from 0 to 180 deg" and its kin
+    (``kind``: "an integer" for an integer field)."""
     u = f" {unit}" if unit else ""
     if lo is not None and hi is not None:
         if lo_open or hi_open:
             left = "above" if lo_open else "at least"
             right = "below" if hi_open else "at most"
-            return f"a number {left} {fmt(lo)} and {right} {fmt(hi)}{u}"
-        return f"a number from {fmt(lo)} to {fmt(hi)}{u}"
+            return f"{kind} {left} {fmt(lo)} and {right} {fmt(hi)}{u}"
+        return f"{kind} from {fmt(lo)} to {fmt(hi)}{u}"
     if lo is not None:
-        return f"a number {'above' if lo_open else 'at least'} {fmt(lo)}{u}"
-    return f"a number {'below' if hi_open else 'at most'} {fmt(hi)}{u}"
+        return f"{kind} {'above' if lo_open else 'at least'} {fmt(lo)}{u}"
+    return f"{kind} {'below' if hi_open else 'at most'} {fmt(hi)}{u}"
 
 
 def _metadata(tp: Any, field: FieldInfo | None) -> list[Any]:
@@ -154,7 +162,8 @@ def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
     metadata = _metadata(tp, field)
     lo, lo_open, hi, hi_open = _bounds(metadata)
     if lo is not None or hi is not None:
-        return range_text(lo, hi, unit_of(name), lo_open, hi_open)
+        kind = "an integer" if _strip(tp) is int else "a number"
+        return range_text(lo, hi, unit_of(name), lo_open, hi_open, kind)
     tp = _strip(tp)
     if typing.get_origin(tp) is typing.Literal:
         return " | ".join(orjson.dumps(v).decode() for v in typing.get_args(tp))
@@ -167,7 +176,9 @@ def describe(tp: Any, name: str = "", field: FieldInfo | None = None) -> str:
         return _array_text(metadata)
     if origin is dict:
         return "an object"
-    if tp is float or tp is int:
+    if tp is int:
+        return "an integer"
+    if tp is float:
         return "a number"
     if tp is str:
         most = next((m.max_length for m in metadata if isinstance(m, annotated_types.MaxLen)), None)

@@ -649,3 +649,16 @@ def test_broken_constraints_are_named_by_how_much() -> None:
         "the floor (the box below it) by 0.01 m",
     ]
     assert P._broken_constraints({k: 0.0 for k in margins}) == []
+
+
+def test_an_integer_field_takes_an_integral_number_and_says_integer(client: TestClient) -> None:
+    """terms is an integer, as JSON Schema reads one: 4.0 is 4 (as exertions_per_cycle
+    takes 2.0); 4.5 is not; the range says "an integer"."""
+    body = _we9()
+    body["prediction"]["terms"] = 4.0
+    assert client.post(URL, json=body).status_code == 200
+    body["prediction"]["terms"] = 4.5
+    r = client.post(URL, json=body)
+    assert r.status_code == 422
+    (err,) = r.json()["errors"]
+    assert err["pointer"] == "/prediction/terms" and err["accepted"] == "an integer from 1 to 8"
