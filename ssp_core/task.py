@@ -11,11 +11,13 @@ degrees here, at the edge; the computation converts them once.
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (
+    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -294,6 +296,26 @@ class Subject(RequestModel):
                 "subject_form", "is required", {"field": missing, "accepted": accepted}
             )
         return self
+
+
+# Characters a task's name may not hold: it titles a printed report, where a control
+# character prints as nothing or ? and a bidirectional override (U+202A-E, U+2066-9)
+# reverses the text after it, so that the report would not show the name that was sent.
+_BIDI_CONTROLS = frozenset(range(0x202A, 0x202F)) | frozenset(range(0x2066, 0x206A))
+
+
+def _printable_name(name: str | None) -> str | None:
+    if name is None:
+        return None
+    for c in name:
+        if unicodedata.category(c) == "Cc" or ord(c) in _BIDI_CONTROLS:
+            raise PydanticCustomError(
+                "name_characters",
+                f"holds the control character U+{ord(c):04X}",
+                {"accepted": "text on one line, without control characters or bidirectional "
+                 "overrides"},
+            )  # fmt: skip
+    return name
 
 
 class Segment(RequestModel):
@@ -627,11 +649,12 @@ class Task(RequestModel):
     )
     hand_loads: HandLoads | None = Field(default=None, description="Absent = no hand loads.")
     options: Options | None = Field(default=None, description="Absent = every default.")
-    name: str | None = Field(
+    name: Annotated[str | None, AfterValidator(_printable_name)] = Field(
         default=None,
         max_length=K.TASK_NAME_MAX_LENGTH,
         description="What the task is called (shown in its report and echoed in the "
-        f"analysis). At most {K.TASK_NAME_MAX_LENGTH} characters.",
+        f"analysis). At most {K.TASK_NAME_MAX_LENGTH} characters, on one line: no control "
+        "characters (tab, line end, NUL, …) or bidirectional overrides.",
     )
     _derived: Posture | None = PrivateAttr(default=None)
     _body: BodyFrame | None = PrivateAttr(default=None)

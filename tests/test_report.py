@@ -167,3 +167,18 @@ def test_a_report_body_has_a_single_task_limit(client, problem) -> None:
     # like POST /v1/analyses: a task's body is at most 64 KiB, refused unread beyond
     body = {**WITH_FATIGUE, "name": "x" * 70_000}
     problem(client.post("/v1/reports", json=body), 413)
+
+
+@pytest.mark.parametrize("bad", ["\x00", "\x07", "\t", "\n", "\u202e", "\u2066"])
+def test_a_name_with_a_control_character_is_refused_naming_it(client, bad: str) -> None:
+    """A name titles the printed report: a control character would print as nothing or ?,
+    a bidirectional override would reverse the text after it."""
+    name = f"line 3{bad}box"
+    for path in ("/v1/reports", "/v1/analyses"):
+        r = client.post(path, json={**WITH_FATIGUE, "name": name})
+        assert r.status_code == 422, r.text
+        (err,) = r.json()["errors"]
+        assert err["pointer"] == "/name"
+        assert err["message"] == f"holds the control character U+{ord(bad):04X}"
+    ok = client.post("/v1/reports", json={**WITH_FATIGUE, "name": "Łódź — hala 3, ящик"})
+    assert ok.status_code == 200
