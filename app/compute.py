@@ -149,8 +149,17 @@ async def _in_slot(
         return await _slot.run(fn, args)
 
 
-async def await_within_timeout(request: Request, work: Awaitable[T]) -> T:
-    """``work`` awaited, or cancelled past ``request_timeout_s`` (a 503 problem)."""
+# what a client can do about a timeout: a batch can be smaller; a single computation may
+# have waited behind one abandoned after its own timeout (see above), which ends on its own
+BATCH_ADVICE = "send fewer items per call"
+SINGLE_ADVICE = "try again shortly (it may have queued behind an earlier, long computation)"
+
+
+async def await_within_timeout(
+    request: Request, work: Awaitable[T], advice: str = SINGLE_ADVICE
+) -> T:
+    """``work`` awaited, or cancelled past ``request_timeout_s`` (a 503 problem whose
+    detail gives ``advice``)."""
     timeout = settings_of(request).request_timeout_s
     try:
         with anyio.fail_after(timeout):
@@ -158,7 +167,7 @@ async def await_within_timeout(request: Request, work: Awaitable[T]) -> T:
     except TimeoutError:
         raise ProblemError(
             TIMEOUT,
-            f"the computation took longer than {timeout:g} s; send fewer items per call",
+            f"the computation took longer than {timeout:g} s; {advice}",
             headers={"Retry-After": "1"},
         ) from None
 
@@ -180,8 +189,10 @@ async def run_chunks(
     """
     analyzer: ssp_core.ParallelAnalyzer = request.app.state.analyzer
     if analyzer.runs_here(len(items)):
-        return await run_core(request, _here, analyzer, fn, items, then)
-    parts = await await_within_timeout(request, analyzer.map_chunks_async(fn, items))
+        return await await_within_timeout(
+            request, _in_slot(_limiter(request), _here, (analyzer, fn, items, then)), BATCH_ADVICE
+        )
+    parts = await await_within_timeout(request, analyzer.map_chunks_async(fn, items), BATCH_ADVICE)
     return await run_core(request, then, parts)
 
 

@@ -293,8 +293,10 @@ def test_computation_over_the_time_limit_is_503(make_client, problem, monkeypatc
         r = c.post("/v1/analyses", json=task())
     finally:
         release.set()
-    problem(r, 503, "computation-timeout")
+    body = problem(r, 503, "computation-timeout")
     assert r.headers["retry-after"] == "1"
+    # one task: no advice to send fewer items, as a batch gets
+    assert "try again shortly" in body["detail"] and "fewer items" not in body["detail"]
 
 
 @pytest.mark.parametrize(

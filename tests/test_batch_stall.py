@@ -94,7 +94,7 @@ def test_a_pooled_batch_past_the_timeout_is_a_503_and_sends_no_more_chunks(
     answered_while_held = not held_pool["release"].is_set()
     held_pool["release"].set()
     body = problem(r, 503, "computation-timeout")
-    assert "0.01 s" in body["detail"]
+    assert "0.01 s" in body["detail"] and "send fewer items per call" in body["detail"]
     assert answered_while_held
     held_pool["pool"].close()
     held_pool["pool"].join()  # every chunk that was sent has run
