@@ -302,6 +302,8 @@ class Subject(RequestModel):
 # character prints as nothing or ? and a bidirectional override (U+202A-E, U+2066-9)
 # reverses the text after it, so that the report would not show the name that was sent.
 _BIDI_CONTROLS = frozenset(range(0x202A, 0x202F)) | frozenset(range(0x2066, 0x206A))
+#: the same, as a JSON Schema pattern (Cc is U+0000-001F and U+007F-009F)
+NAME_PATTERN = "^[^\\u0000-\\u001f\\u007f-\\u009f\\u202a-\\u202e\\u2066-\\u2069]*$"
 
 
 def _printable_name(name: str | None) -> str | None:
@@ -655,6 +657,9 @@ class Task(RequestModel):
         description="What the task is called (shown in its report and echoed in the "
         f"analysis). At most {K.TASK_NAME_MAX_LENGTH} characters, on one line: no control "
         "characters (tab, line end, NUL, …) or bidirectional overrides.",
+        # the rule of _printable_name, stated for the schema (its own error names the
+        # character; a pattern's would not)
+        json_schema_extra={"pattern": NAME_PATTERN},
     )
     _derived: Posture | None = PrivateAttr(default=None)
     _body: BodyFrame | None = PrivateAttr(default=None)
