@@ -4,8 +4,10 @@
     ssp batch IN -o OUT [--workers N | --scheduler ADDR | --in-process]
                                             tasks (.jsonl, .csv, .parquet) -> results (same kinds)
     ssp import-3dsspp FILE [--analyze]      a 3DSSPP batch file -> tasks (JSON) on stdout
-    ssp motion FILE [--rate-hz R] [--markers MAP.json] [--held-mass-kg [SIDE=]KG]
-                    [--hand-load-n [SIDE=]N[,V,H]] [--max-gap-s S] [--print-request]
+    ssp motion FILE [--rate-hz R] [--markers MAP.json] [--subject S.json] [--up +z|+y]
+                    [--units m|mm] [--cutoff-hz HZ | --no-smoothing]
+                    [--held-mass-kg [SIDE=]KG] [--hand-load-n [SIDE=]N[,V,H]]
+                    [--max-gap-s S] [--print-request]
                                             a motion (.json, .csv, .c3d) -> its analysis
     ssp predict REQUEST.json [--motion-only]
                                             a lift's end conditions -> the predicted motion,
@@ -205,18 +207,52 @@ def cmd_import(args: argparse.Namespace) -> int:
 
 
 def cmd_motion(args: argparse.Namespace) -> int:
+    from ssp_core.errors import FormatError
     from ssp_core.interop import frames
 
-    markers = _read_json(args.markers, "marker map") if args.markers else None
-    subject = _read_json(args.subject, "subject") if args.subject else None
-    if markers is not None and not isinstance(markers, dict):
-        raise UserError(f"{args.markers}: the marker map is a JSON object {{joint centre: label}}")
+    if Path(args.file).is_dir():
+        raise UserError(f"{args.file}: is a directory, not a motion file")
+    try:
+        kind = frames.kind(args.file)
+    except FormatError as exc:
+        return _fail(f"{args.file}: {exc}", EXIT_USAGE)
+    _check_motion_options(args, kind)
     if not Path(args.file).is_file():
         raise UserError(f"{args.file}: no such file")
+    markers = subject = None
+    if args.markers:
+        try:
+            markers = frames.marker_map(_read_json(args.markers, "marker map"))
+        except FormatError as exc:
+            raise UserError(f"{args.markers}: {exc}") from None
+    if args.subject:
+        subject = _read_json(args.subject, "subject")
+        if not isinstance(subject, dict):
+            raise UserError(
+                f'{args.subject}: the subject is a JSON object ({{"sex": "female", '
+                f'"percentile": 50}}), not {type(subject).__name__}'
+            )
+    smoothing = (
+        {"method": "none"}
+        if args.no_smoothing
+        else {"method": "butterworth", "cutoff_hz": args.cutoff_hz}
+        if args.cutoff_hz is not None
+        else None
+    )
     try:
-        req = frames.read(args.file, rate_hz=args.rate_hz, markers=markers, subject=subject,
-                          up=args.up)  # fmt: skip
+        csv = kind == "csv"  # a C3D's rate and units: checked against the file's, below
+        req = frames.read(args.file, rate_hz=args.rate_hz if csv else None, markers=markers,
+                          subject=subject, up=args.up, units=args.units if csv else None,
+                          smoothing=smoothing)  # fmt: skip
+        _check_file_values(req, args, kind)
         _apply_loads(req, args)
+    except UnicodeDecodeError as exc:
+        return _fail(
+            f"{args.file}: byte {exc.start} is not UTF-8 text (ssp reads UTF-8; in Excel, "
+            'save as "CSV UTF-8 (Comma delimited)")'
+        )
+    except orjson.JSONDecodeError as exc:
+        return _fail(f"{args.file}: not JSON: {exc}")
     except ValueError as exc:
         return _fail(f"{args.file}: {exc}")
     if args.max_gap_s is not None:
@@ -229,8 +265,95 @@ def cmd_motion(args: argparse.Namespace) -> int:
     try:  # the motion model (docs/model.md §14) and its JSON shape
         _dump(ssp_core.encode.motion(ssp_core.analyze_motion(req)))
     except ssp_core.InvalidInput as exc:
-        return _fail(f"{args.file}: {_errors(exc)}")
+        return _fail(f"{args.file}: {_motion_errors(exc, args, kind)}")
     return 0
+
+
+# what each motion option is for: the file kinds it applies to (docs/model.md §14)
+_MOTION_OPTIONS = {
+    "subject": ("--subject", ("csv", "c3d")),
+    "up": ("--up", ("csv", "c3d")),
+    "units": ("--units", ("csv", "c3d")),
+    "markers": ("--markers", ("c3d",)),
+    "cutoff_hz": ("--cutoff-hz", ("csv", "c3d")),
+    "no_smoothing": ("--no-smoothing", ("csv", "c3d")),
+}
+
+
+def _check_motion_options(args: argparse.Namespace, kind: str) -> None:
+    """UserError for an option that does not apply to the file's kind (it would be
+    ignored) or that the kind needs and was not given."""
+    for dest, (option, kinds) in _MOTION_OPTIONS.items():
+        if getattr(args, dest) in (None, False) or kind in kinds:
+            continue
+        why = (
+            "a JSON motion gives its own subject, landmark_frame and smoothing (set them "
+            "in the file)"
+            if kind == "json"
+            else "it is for a C3D file's markers"
+        )
+        raise UserError(f"{args.file}: {option} does not apply to a {kind.upper()} file: {why}")
+    if kind == "csv" and args.rate_hz is None:
+        raise UserError(f"{args.file}: a CSV motion needs its frame rate: --rate-hz HZ")
+    if kind == "c3d" and args.markers is None:
+        raise UserError(
+            f"{args.file}: a C3D motion needs a marker map: --markers MAP.json "
+            "({joint centre: marker label or [labels]})"
+        )
+
+
+def _check_file_values(req: dict[str, Any], args: argparse.Namespace, kind: str) -> None:
+    """--rate-hz, --units and --max-gap-s against what the file gives itself: the same
+    value, or none in the file (then the option gives it); never a silent replacement."""
+    if kind == "c3d":
+        rate, unit = req["rate_hz"], req["landmark_frame"]["units"]
+        if args.rate_hz is not None and args.rate_hz != rate:
+            raise UserError(
+                f"{args.file}: --rate-hz {args.rate_hz:g} is not the C3D file's own point "
+                f"rate, {rate:g} Hz (a C3D file gives its rate; leave --rate-hz out)"
+            )
+        if args.units is not None and args.units != unit:
+            raise UserError(
+                f"{args.file}: --units {args.units} is not the C3D file's own point units, "
+                f"{unit} (a C3D file gives its units; leave --units out)"
+            )
+    if kind == "json":
+        given = (("rate_hz", "--rate-hz", args.rate_hz), ("max_gap_s", "--max-gap-s",
+                 args.max_gap_s))  # fmt: skip
+        for key, option, value in given:
+            if value is None:
+                continue
+            if key in req:
+                raise UserError(
+                    f"{args.file}: the JSON motion gives its own {key} "
+                    f"({orjson.dumps(req[key]).decode()[:20]}); {option} would replace it "
+                    "(give it in one place)"
+                )
+            if key == "rate_hz":
+                req[key] = value
+
+
+def _motion_errors(exc: Any, args: argparse.Namespace, kind: str) -> str:
+    """The motion's errors in one line, a field the command line set named by its option
+    (the default smoothing cut-off that a low rate refuses: what to give instead)."""
+    from ssp_core.data import constants as K
+
+    own = {"/max_gap_s": "--max-gap-s"} if args.max_gap_s is not None else {}
+    if kind != "json":
+        own["/rate_hz"] = "--rate-hz"
+    parts = []
+    for e in exc.errors:
+        pointer, message, accepted = e["pointer"], e["message"], e["accepted"]
+        if kind != "json" and pointer == "/smoothing/cutoff_hz":
+            pointer = (
+                "--cutoff-hz"
+                if args.cutoff_hz is not None
+                else (f"the default smoothing cut-off ({K.BUTTERWORTH_CUTOFF_DEFAULT_HZ:g} Hz)")
+            )
+            accepted += "; give --cutoff-hz HZ, or --no-smoothing"
+        pointer = own.get(pointer, pointer)
+        parts.append(f"{pointer}: {message} (accepted: {accepted})")
+    return "; ".join(parts)
 
 
 def _side_value(text: str, option: str) -> tuple[tuple[str, ...], list[float]]:
@@ -248,12 +371,28 @@ def _side_value(text: str, option: str) -> tuple[tuple[str, ...], list[float]]:
 
 def _apply_loads(req: dict[str, Any], args: argparse.Namespace) -> None:
     """--held-mass-kg and --hand-load-n on every frame (a frame that gives its own is an
-    error: the file and the command line would disagree)."""
+    error: the file and the command line would disagree). Each value is checked here,
+    once, against the model's ranges (not once per frame)."""
+    from ssp_core.motion import HeldMass
+    from ssp_core.task import HandLoad
+    from ssp_core.validation import validate
+
+    def checked(model: Any, value: dict[str, Any], option: str, text: str) -> None:
+        try:
+            validate(model, value)
+        except ValueError as exc:  # ssp_core.InvalidInput
+            e = exc.errors[0]  # type: ignore[attr-defined]
+            name = e["pointer"].rpartition("/")[2] + " " if model is HandLoad else ""
+            raise ValueError(
+                f"{option} {text}: {name}{e['message']} (accepted: {e['accepted']})"
+            ) from None
+
     given: dict[str, dict[str, Any]] = {"held_mass_kg": {}, "hand_loads": {}}
     for text in args.held_mass_kg or []:
         sides, v = _side_value(text, "--held-mass-kg")
         if len(v) != 1:
             raise ValueError(f"--held-mass-kg {text}: one mass in kg")
+        checked(HeldMass, dict.fromkeys(sides, v[0]), "--held-mass-kg", text)
         given["held_mass_kg"].update(dict.fromkeys(sides, v[0]))
     for text in args.hand_load_n or []:
         sides, v = _side_value(text, "--hand-load-n")
@@ -264,11 +403,15 @@ def _apply_loads(req: dict[str, Any], args: argparse.Namespace) -> None:
             )
         vert, hor = (v[1], v[2]) if len(v) == 3 else (-90.0, 90.0)  # straight down
         load = {"magnitude_n": v[0], "vertical_deg": vert, "horizontal_deg": hor}
+        checked(HandLoad, load, "--hand-load-n", text)
         given["hand_loads"].update({s: dict(load) for s in sides})
+    frames = req.get("frames")
+    if not isinstance(frames, list):
+        return  # the validation names /frames
     for key, value in given.items():
         if not value:
             continue
-        for k, frame in enumerate(req.get("frames") or []):
+        for k, frame in enumerate(frames):
             if not isinstance(frame, dict):
                 continue
             if frame.get(key) is not None:
@@ -373,12 +516,48 @@ def parser() -> argparse.ArgumentParser:
     i.add_argument("--analyze", action="store_true", help="also analyse the tasks")
     i.set_defaults(run=cmd_import)
 
-    m = sub.add_parser("motion", help="a motion (.json, .csv, .c3d) -> its analysis")
-    m.add_argument("file")
-    m.add_argument("--rate-hz", type=float, default=None, help="frame rate (CSV; C3D's own)")
+    m = sub.add_parser(
+        "motion",
+        help="a motion (.json, .csv, .c3d) -> its analysis",
+        description="A motion file -> its analysis (docs/model.md §14). A JSON file is the "
+        "motion request itself (POST /v1/motions); the options that describe a CSV or C3D "
+        "file (--subject, --up, --units, --markers, --cutoff-hz, --no-smoothing) are refused "
+        "with it, and --rate-hz and --max-gap-s only fill what it does not give. A C3D "
+        "file gives its own rate and units.",
+    )
+    m.add_argument("file", help="the motion: .json, .csv (comma-separated, UTF-8) or .c3d")
+    m.add_argument(
+        "--rate-hz",
+        type=float,
+        default=None,
+        help="frame rate, Hz (a CSV needs it; a C3D gives its own, which it must match)",
+    )
     m.add_argument("--markers", default=None, help="C3D: JSON map of joint centre -> marker(s)")
-    m.add_argument("--subject", default=None, help="JSON file of the subject")
-    m.add_argument("--up", choices=("+z", "+y"), default="+z", help="the lab's up axis")
+    m.add_argument(
+        "--subject", default=None, help="CSV, C3D: JSON file of the subject (default male P50)"
+    )
+    m.add_argument(
+        "--up", choices=("+z", "+y"), default=None, help="CSV, C3D: the lab's up axis (+z)"
+    )
+    m.add_argument(
+        "--units",
+        choices=("m", "mm"),
+        default=None,
+        help="CSV: the landmark columns' units (m); a C3D gives its own",
+    )
+    smoothing = m.add_mutually_exclusive_group()
+    smoothing.add_argument(
+        "--cutoff-hz",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="CSV, C3D: the smoothing's Butterworth cut-off (default 6 Hz; below half the rate)",
+    )
+    smoothing.add_argument(
+        "--no-smoothing",
+        action="store_true",
+        help="CSV, C3D: the postures as given, not smoothed",
+    )
     m.add_argument(
         "--held-mass-kg",
         action="append",

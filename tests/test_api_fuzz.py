@@ -19,6 +19,7 @@ from schemathesis.core.parameters import ParameterLocation
 
 from app import examples
 from app.main import create_app
+from app.routes.motions import CSV_QUERY_FIELDS
 from app.settings import Settings
 from tests import support
 from tests.conftest import READY_TIMEOUT_S
@@ -173,6 +174,7 @@ CROSS_FIELD_RULES = {
     # docs/model.md §19: the exertions fit in the cycle; a motion takes no options.fatigue;
     # the max-load criterion fatigue needs the task's options.fatigue
     ("/options/fatigue/exertion_duration_s", "urn:ssp:problem:validation-error"),
+    ("/options/fatigue/cycle_time_s", "urn:ssp:problem:validation-error"),  # within the day
     ("/options/fatigue", "urn:ssp:problem:validation-error"),
     ("/criteria", "urn:ssp:problem:validation-error"),
 }
@@ -223,6 +225,13 @@ def valid_motions_are_analysed(ctx, response, case) -> bool | None:
         # description, and a string without them is a 422 saying what is missing
         assert response.json()["detail"], response.text[:500]
         return True
+    errors = response.json()["errors"]
+    if errors and all(e.get("parameter") in CSV_QUERY_FIELDS for e in errors):
+        # a text/csv body's query parameters with a JSON body: refused, each by name (the
+        # body gives its own; the schema cannot tie a parameter to one media type)
+        assert all(e["pointer"] is None for e in errors), response.text[:500]
+        assert all("is for a text/csv body" in e["message"] for e in errors), response.text[:500]
+        return True
     for pointer, kind in _problem_pointers(response):
         assert (
             pointer == "/smoothing/cutoff_hz"
@@ -238,7 +247,8 @@ def valid_motions_are_analysed(ctx, response, case) -> bool | None:
 # motion that lifts off, or the options' cross-field rules: each a 422 naming it.
 PREDICT_ERROR = re.compile(
     r"^(/lift/(start|end)(/posture(/.*)?|/grip_m)|/lift/shelf|/lift/duration_s|/rate_hz"
-    r"|/options/support|/prediction/coefficients_rad/\w+(/\d+)?)$"
+    r"|/options/support|/prediction/coefficients_rad(/\w+(/\d+)?)?"
+    r"|/options/strength/tables/\w+/mean_nm)$"  # §18.4: a caller's strength of 1 N·m at least
 )
 
 
@@ -251,6 +261,24 @@ def valid_predictions_are_answered(ctx, response, case) -> bool | None:
     assert response.status_code == 422, (response.status_code, response.text[:500])
     for pointer, kind in _problem_pointers(response):
         assert PREDICT_ERROR.match(pointer) or (pointer, kind) in CROSS_FIELD_RULES, pointer
+    return True
+
+
+def valid_batches_are_answered(ctx, response, case) -> bool | None:
+    """positive_data_acceptance for the batch and the import: a parameter of the other
+    answer (`fields` for the CSV, `units` for the JSON), which the schema cannot tie to
+    the Accept header, is the one 422 a valid request can get, naming it."""
+    if case.meta is None or not case.meta.generation.mode.is_positive:
+        return None
+    if response.status_code == 422:
+        errors = response.json().get("errors") or []
+        if errors and all(
+            e.get("parameter") in ("fields", "units")
+            and e["message"] == "does not apply to this answer"
+            for e in errors
+        ):
+            return True
+    checks.positive_data_acceptance(ctx, response, case)
     return True
 
 
@@ -292,7 +320,9 @@ def test_schema_generated_requests_conform(case):
     elif case.operation.label == "POST /v1/motions:predict":
         excluded, extra = [checks.positive_data_acceptance], [valid_predictions_are_answered]
     elif case.operation.label == "POST /v1/analyses:batch":
-        excluded = [checks.negative_data_rejection]
-        extra = [invalid_batches_are_refused_or_answered_item_by_item]
+        excluded = [checks.negative_data_rejection, checks.positive_data_acceptance]
+        extra = [invalid_batches_are_refused_or_answered_item_by_item, valid_batches_are_answered]
+    elif case.operation.label == "POST /v1/imports/3dsspp":
+        excluded, extra = [checks.positive_data_acceptance], [valid_batches_are_answered]
     response = case.call_and_validate(excluded_checks=excluded, additional_checks=extra)
     assert response.status_code < 500, response.text[:300]

@@ -77,27 +77,31 @@ def test_bad_csv_motions_are_422_not_500(client, problem) -> None:
 
 
 def test_a_bad_csv_query_names_the_parameter_as_for_a_json_body(client, problem) -> None:
-    """The CSV's query is read with the operation's own declaration: a bad value is the
-    422 a JSON body's request gets for it, once (not again as a body field)."""
+    """The CSV's query is read with the operation's own declaration: a bad value is a
+    422 naming the parameter, once (not again as a body field)."""
     body = problem(client.post("/v1/motions", content=CSV_EXAMPLE, headers=CSV), 422)
     assert "rate_hz" in body["detail"]
     assert [(e["pointer"], e["parameter"]) for e in body["errors"]] == [(None, "rate_hz")]
     assert body["errors"][0]["accepted"] == "a number from 1 to 1000 (Hz)"
     for query, accepted in [
         ("rate_hz=abc", "a number"),
-        ("rate_hz=2000", "a number at most 1000.0"),
+        ("rate_hz=2000", "a number at most 1000"),
         ("rate_hz=30&percentile=x", "a number"),
-        ("rate_hz=30&percentile=0", "a number at least 1.0"),
+        ("rate_hz=30&percentile=0", "a number at least 1"),
         ("rate_hz=30&sex=x", "one of 'male' or 'female'"),
         ("rate_hz=30&units=cm", "one of 'm' or 'mm'"),
     ]:
         url = f"/v1/motions?{query}"
         errors = problem(client.post(url, content=CSV_EXAMPLE, headers=CSV), 422)["errors"]
         name = query.split("&")[-1].split("=")[0]
-        assert errors == problem(client.post(url, json=_json_of_csv(CSV_EXAMPLE)), 422)["errors"]
         assert [(e["pointer"], e["parameter"], e["accepted"]) for e in errors] == [
             (None, name, accepted)
         ], query
+        # with a JSON body the CSV's parameters are refused, each named once (the body
+        # gives its own rate, subject and lab frame)
+        errors = problem(client.post(url, json=_json_of_csv(CSV_EXAMPLE)), 422)["errors"]
+        assert [e["parameter"] for e in errors] == [n.split("=")[0] for n in query.split("&")]
+        assert all("is for a text/csv body" in e["message"] for e in errors)
 
 
 def test_only_a_format_error_of_the_reader_is_the_clients_422(client, problem, monkeypatch) -> None:

@@ -15,10 +15,12 @@ from ..examples import ANALYSIS_EXAMPLES, MOTION_EXAMPLES
 from ..figures import SVG_MEDIA_TYPE, motion_svg, posture_svg
 from ..metrics import Metrics
 from ..openapi import problem_responses
-from ..routing import BODY_READERS, Route
-from .motions import CSV_BODY_DOC, CsvMotionQuery, analysed_motion, csv_motion_body
+from ..routing import BODY_READERS
+from .motions import CSV_BODY_DOC, CsvMotionQuery, MotionRoute, analysed_motion, csv_motion_body
 
-router = APIRouter(prefix="/v1", tags=["figures"], route_class=Route)
+# (MotionRoute: the motion figure, like POST /v1/motions, refuses the CSV body's query
+# parameters with a JSON body; for the posture figure it is a plain Route)
+router = APIRouter(prefix="/v1", tags=["figures"], route_class=MotionRoute)
 
 PATH = "/v1/figures/posture"
 SVG_EXAMPLE = (

@@ -3,37 +3,45 @@
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Coroutine, Mapping
 from typing import Annotated, Any, Literal, TypeVar
 
 from fastapi import APIRouter, Body, Query, Request, Response
-from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, Field, ValidationError
 
 import ssp_core
 from ssp_core import motion as motion_mod
 from ssp_core import parallel
 from ssp_core.data import constants as K
-from ssp_core.errors import FormatError
 from ssp_core.interop import textfile
+from ssp_core.validation import MESSAGES
 
 from .. import motion_schemas, schemas
 from ..compute import run_chunks, run_core, settings_of
-from ..errors import MOTION_TOO_LARGE, VALIDATION, ProblemError, field_error
+from ..errors import (
+    INVALID_ENCODING,
+    MOTION_TOO_LARGE,
+    VALIDATION,
+    ProblemError,
+    field_error,
+    parameter_accepted,
+    validation_detail,
+)
 from ..examples import MOTION_EXAMPLES
 from ..metrics import Metrics
 from ..openapi import problem_responses
-from ..routing import BODY_READERS, JSONResponse, Route
+from ..routing import BODY_READERS, JSONResponse, Route, check_content_type
 
-router = APIRouter(prefix="/v1", tags=["motions"], route_class=Route)
 T = TypeVar("T")
+CSV_MEDIA_TYPE = "text/csv"
 
 
 class CsvMotionQuery(BaseModel):
     """The query of a text/csv motion: what the rows do not say. Declared once, for the
     schema (FastAPI lists its fields as the operation's query parameters) and for the
     conversion (:func:`csv_motion_body` validates the query with it, so that a bad value
-    is the same 422 naming the parameter as FastAPI gives)."""
+    is the same 422 naming the parameter as FastAPI gives). With a JSON body these
+    parameters are refused (:class:`MotionRoute`): the body gives its own."""
 
     rate_hz: float | None = Field(
         default=None,
@@ -51,22 +59,63 @@ class CsvMotionQuery(BaseModel):
         le=99,
     )
     up: Literal["+z", "+y"] = Field(
-        default="+z", description="For a text/csv body of landmark columns: the lab's up axis."
+        default="+z",
+        description="For a text/csv body of landmark columns: the lab's up axis (send `+` "
+        "as `%2B`: `up=%2By`).",
     )
     units: Literal["m", "mm"] = Field(
         default="m", description="For a text/csv body of landmark columns: their units."
     )
+    smoothing: Literal["butterworth", "none"] = Field(
+        default="butterworth",
+        description="For a text/csv body: `butterworth` (the default, at `cutoff_hz`) or "
+        "`none` (the postures as given), as the JSON body's `smoothing.method`.",
+    )
+    cutoff_hz: float | None = Field(
+        default=None,
+        description="For a text/csv body: the Butterworth cut-off, Hz; at least "
+        f"{K.BUTTERWORTH_CUTOFF_MIN_HZ:g} and below half of `rate_hz` (default "
+        f"{K.BUTTERWORTH_CUTOFF_DEFAULT_HZ:g} Hz, so a rate of "
+        f"{2 * K.BUTTERWORTH_CUTOFF_DEFAULT_HZ:g} Hz or less needs a lower one, or "
+        "`smoothing=none`).",
+        ge=K.BUTTERWORTH_CUTOFF_MIN_HZ,
+    )
 
     @classmethod
     def of(cls, query: Mapping[str, str]) -> CsvMotionQuery:
-        """The query validated; a bad value raises FastAPI's own RequestValidationError
-        (the problem names the parameter in ``parameter``, its pointer null)."""
+        """The query validated; a bad value is a 422 naming the parameter (its pointer
+        null) as FastAPI answers one, the value received quoted for ``up`` (whose ``+``
+        an unencoded query string turns into a space)."""
         names = cls.model_fields.keys()
         try:
             return cls.model_validate({k: v for k, v in query.items() if k in names})
         except ValidationError as exc:
-            errors = [{**e, "loc": ("query", *e["loc"])} for e in exc.errors()]
-            raise RequestValidationError(errors) from None
+            errors = []
+            for e in exc.errors():
+                name = str(e["loc"][0]) if e["loc"] else ""
+                message = MESSAGES.get(e["type"]) or e["msg"]
+                if name == "up" and isinstance(e.get("input"), str):
+                    message = f"{e['input']!r} {message}" + (
+                        " (a '+' in a query string is read as a space: send it as %2B, "
+                        "up=%2Bz or up=%2By)"
+                        if e["input"].startswith(" ")
+                        else ""
+                    )
+                errors.append(field_error(None, message, parameter_accepted(e), parameter=name))
+            raise ProblemError(VALIDATION, validation_detail(len(errors)), errors) from None
+
+
+#: the body field each CSV query parameter stands for (a JSON body gives that instead)
+CSV_QUERY_FIELDS = {
+    "rate_hz": "/rate_hz",
+    "sex": "/subject/sex",
+    "percentile": "/subject/percentile",
+    "up": "/landmark_frame/up",
+    "units": "/landmark_frame/units",
+    "smoothing": "/smoothing/method",
+    "cutoff_hz": "/smoothing/cutoff_hz",
+}
+assert CSV_QUERY_FIELDS.keys() == CsvMotionQuery.model_fields.keys()
 
 
 CSV_EXAMPLE = (
@@ -82,14 +131,59 @@ CSV_EXAMPLE = (
 
 # a motion operation's body may also be text/csv (BODY_READERS, csv_motion_body)
 CSV_BODY_DOC = {
-    "requestBody": {"content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_EXAMPLE}}}
+    "requestBody": {
+        "content": {CSV_MEDIA_TYPE: {"schema": {"type": "string"}, "example": CSV_EXAMPLE}}
+    }
 }
+
+
+def _smoothing(q: CsvMotionQuery, given: Mapping[str, str]) -> dict[str, Any] | None:
+    """The JSON body's ``smoothing`` for the query (None: the model's default); a 422
+    naming ``cutoff_hz`` when the cut-off (given or the default) is not below half the
+    rate (docs/model.md §14.1), which the rows' user can only set here."""
+    if q.smoothing == "none":
+        if q.cutoff_hz is not None:
+            raise ProblemError(
+                VALIDATION,
+                "cutoff_hz is for smoothing=butterworth, not smoothing=none",
+                [
+                    field_error(
+                        None,
+                        "is given with smoothing=none",
+                        "no cutoff_hz with smoothing=none",
+                        parameter="cutoff_hz",
+                    )
+                ],
+            )
+        return {"method": "none"}
+    assert q.rate_hz is not None
+    cutoff = K.BUTTERWORTH_CUTOFF_DEFAULT_HZ if q.cutoff_hz is None else q.cutoff_hz
+    half = 0.5 * q.rate_hz
+    if not cutoff < half:
+        what = f"{cutoff:g} Hz" if q.cutoff_hz is not None else f"the default, {cutoff:g} Hz,"
+        raise ProblemError(
+            VALIDATION,
+            f"the smoothing cut-off must be below half the rate ({half:g} Hz): give cutoff_hz "
+            "below it, or smoothing=none",
+            [
+                field_error(
+                    None,
+                    f"{what} is not below half of rate_hz ({half:g} Hz)",
+                    f"a number from {K.BUTTERWORTH_CUTOFF_MIN_HZ:g} to below {half:g} Hz, "
+                    "or smoothing=none",
+                    parameter="cutoff_hz",
+                )
+            ],
+        )
+    if "cutoff_hz" in given or "smoothing" in given:
+        return {"method": "butterworth", "cutoff_hz": cutoff}
+    return None
 
 
 def csv_motion_body(body: bytes, query: Mapping[str, str]) -> dict[str, Any]:
     """A text/csv motion (the body and the request's query) as the JSON motion request's
     value; FormatError says what is wrong with the body, a 422 naming the parameter what
-    is wrong with the query."""
+    is wrong with the query, a 400 a body that is not UTF-8 (as for JSON)."""
     from ssp_core.interop import frames as frames_mod
 
     q = CsvMotionQuery.of(query)
@@ -107,12 +201,67 @@ def csv_motion_body(body: bytes, query: Mapping[str, str]) -> dict[str, Any]:
                 )
             ],
         )
+    smoothing = _smoothing(q, query)
     try:
         csv_text = textfile.decode(body)
     except UnicodeDecodeError as exc:
-        raise FormatError(f"byte {exc.start} of the body is not valid UTF-8") from None
+        raise ProblemError(
+            INVALID_ENCODING,
+            f"byte {exc.start} of the body is not valid UTF-8",
+            [field_error("", "is not valid UTF-8", "CSV text encoded in UTF-8")],
+        ) from None
     subject = {"sex": q.sex, "percentile": q.percentile}
-    return frames_mod.csv_request(csv_text, q.rate_hz, subject, {"up": q.up, "units": q.units})
+    lab = {k: getattr(q, k) for k in ("up", "units") if k in query}
+    return frames_mod.csv_request(csv_text, q.rate_hz, subject, lab, smoothing)
+
+
+def _media_type(request: Request) -> str:
+    return request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
+
+
+def check_json_motion_request(request: Request) -> None:
+    """For a motion operation's request whose body is not text/csv: the 415 of a body
+    that is not JSON either, then a 422 for each text/csv query parameter given (a JSON
+    body gives its own rate, subject, lab frame and smoothing; the parameter would
+    otherwise be ignored without a word)."""
+    check_content_type(request, CSV_MEDIA_TYPE)
+    given = [n for n in dict.fromkeys(request.query_params) if n in CSV_QUERY_FIELDS]
+    if given:
+        raise ProblemError(
+            VALIDATION,
+            validation_detail(len(given)),
+            [
+                field_error(
+                    None,
+                    f"is for a {CSV_MEDIA_TYPE} body; a JSON body gives its own "
+                    f"({CSV_QUERY_FIELDS[n]})",
+                    f"with a JSON body, {CSV_QUERY_FIELDS[n]} in the body, not {n} in the query",
+                    parameter=n,
+                )
+                for n in given
+            ],
+        )
+
+
+class MotionRoute(Route):
+    """A :class:`~app.routing.Route` that, for an operation taking a text/csv motion
+    (``BODY_READERS``), checks a request of any other body first
+    (:func:`check_json_motion_request`)."""
+
+    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        handler = super().get_route_handler()
+
+        async def route_handler(request: Request) -> Response:
+            other = BODY_READERS.get(self.path_format)
+            takes_csv = other is not None and other[0] == CSV_MEDIA_TYPE
+            if takes_csv and _media_type(request) != CSV_MEDIA_TYPE:
+                check_json_motion_request(request)
+            return await handler(request)
+
+        return route_handler
+
+
+router = APIRouter(prefix="/v1", tags=["motions"], route_class=MotionRoute)
 
 
 # Each frame's two full analyses are about 18 KB of JSON (and ten times that as Python
@@ -230,4 +379,4 @@ async def analysed_motion(
     return result
 
 
-BODY_READERS["/v1/motions"] = ("text/csv", csv_motion_body)
+BODY_READERS["/v1/motions"] = (CSV_MEDIA_TYPE, csv_motion_body)
