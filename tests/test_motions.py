@@ -453,6 +453,16 @@ def test_more_frames_than_the_limit_is_413(make_client, problem) -> None:
     assert "50" in _only(body)["accepted"]
 
 
+def test_the_frame_limit_is_checked_before_the_frames_are_validated(make_client, problem) -> None:
+    """Too many frames is a 413 before any frame is validated (20 000 of them held the
+    event loop about 2 s to be refused), on both operations that take a motion."""
+    c = make_client(motion_max_frames=50)
+    m = {**_we7(), "frames": [{"junk": k} for k in range(51)]}  # none of them valid
+    for path in ("/v1/motions", "/v1/figures/motion"):
+        body = problem(c.post(path, json=m), 413, "motion-too-large")
+        assert _only(body)["pointer"] == "/frames"
+
+
 def test_the_body_limit_fits_the_frame_limit(make_client, problem) -> None:
     from app.middleware import motion_max_body_bytes
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body, Query, Request, Response
+from fastapi import APIRouter, Body, Depends, Query, Request, Response
 
 import ssp_core
 
@@ -16,7 +16,14 @@ from ..figures import SVG_MEDIA_TYPE, motion_svg, posture_svg
 from ..metrics import Metrics
 from ..openapi import problem_responses
 from ..routing import BODY_READERS
-from .motions import CSV_BODY_DOC, CsvMotionQuery, MotionRoute, analysed_motion, csv_motion_body
+from .motions import (
+    CSV_BODY_DOC,
+    CsvMotionQuery,
+    MotionRoute,
+    analysed_motion,
+    csv_motion_body,
+    screen_frame_count,
+)
 
 # (MotionRoute: the motion figure, like POST /v1/motions, refuses the CSV body's query
 # parameters with a JSON body; for the posture figure it is a plain Route)
@@ -97,6 +104,7 @@ MOTION_PATH = "/v1/figures/motion"
         **problem_responses(400, 401, 413, 415, 422, 503, path=MOTION_PATH),
     },
     openapi_extra=CSV_BODY_DOC,
+    dependencies=[Depends(screen_frame_count)],
 )
 async def motion_figure(
     request: Request,

@@ -6,7 +6,7 @@ import functools
 from collections.abc import Callable, Coroutine, Mapping
 from typing import Annotated, Any, Literal, TypeVar
 
-from fastapi import APIRouter, Body, Query, Request, Response
+from fastapi import APIRouter, Body, Depends, Query, Request, Response
 from pydantic import BaseModel, Field, ValidationError
 
 import ssp_core
@@ -261,7 +261,24 @@ class MotionRoute(Route):
         return route_handler
 
 
-router = APIRouter(prefix="/v1", tags=["motions"], route_class=MotionRoute)
+async def screen_frame_count(request: Request) -> None:
+    """A router dependency: a 413 for more frames than the limit as soon as the body is
+    parsed, before it is validated (validating 20 000 frames holds the event loop for
+    about 2 s; a refusal should not)."""
+    if not await request.body():
+        return
+    body = await request.json()  # parsed once already; the request keeps it
+    frames = body.get("frames") if isinstance(body, dict) else None
+    if isinstance(frames, list):
+        _check_frame_limit(request, len(frames))
+
+
+router = APIRouter(
+    prefix="/v1",
+    tags=["motions"],
+    route_class=MotionRoute,
+    dependencies=[Depends(screen_frame_count)],
+)
 
 
 # Each frame's two full analyses are about 18 KB of JSON (and ten times that as Python
