@@ -165,8 +165,9 @@ class BodyLimitMiddleware:
             nonlocal received, body_done
             if body_done:  # (waiting for a disconnect: no time limit)
                 return await receive()
-            try:
-                message = await asyncio.wait_for(receive(), self.body_timeout_s)
+            try:  # (a timeout scope, not wait_for: no task made for each receive)
+                async with asyncio.timeout(self.body_timeout_s):
+                    message = await receive()
             except TimeoutError:
                 raise BodyTimeout(self.body_timeout_s) from None
             if message["type"] == "http.request":
