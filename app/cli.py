@@ -145,31 +145,98 @@ def cmd_batch(args: argparse.Namespace) -> int:
         raise UserError(f"{args.input}: no such file")
     _writable(args.output)
     show = sys.stderr.isatty() and not args.quiet
-    # a small input runs here: a cluster's start and the partitions' trips cost more
-    in_process = args.in_process or (
-        args.workers is None
-        and args.scheduler is None
-        and scale.count_tasks(args.input) <= scale.SMALL_INPUT_TASKS
-    )
     try:
-        if in_process:
-            done = scale.run_local(args.input, args.output, units=args.units,
-                                   partition=args.partition, progress=show)  # fmt: skip
-        else:
-            # where the tasks are, read while the workers' server imports the core
-            lay = scale.layout(args.input, args.partition)
-            with scale.client(args.workers, args.scheduler) as c:
-                done = scale.run_dask(args.input, args.output, c, units=args.units,
-                                      partition=args.partition, progress=show,
-                                      lay=lay)  # fmt: skip
+        if tables.kind(args.input) == "parquet":  # what the workers' rows would hide
+            tables.parquet_columns(args.input)
+        # a small input runs here: a cluster's start and the partitions' trips cost more
+        in_process = args.in_process or (
+            args.workers is None
+            and args.scheduler is None
+            and scale.count_tasks(args.input) <= scale.SMALL_INPUT_TASKS
+        )
+        # the results go to a file of this run's own, renamed to the output only when
+        # the run has answered its tasks: one that cannot (no task, an unreadable input)
+        # leaves an older output as it was
+        with scale.atomic(args.output) as results:
+            if in_process:
+                done = scale.run_local(args.input, results, units=args.units,
+                                       partition=args.partition, progress=show)  # fmt: skip
+            else:
+                # where the tasks are, read while the workers' server imports the core
+                lay = scale.layout(args.input, args.partition)
+                if lay.tasks == 0:
+                    raise UserError(_no_tasks(args))
+                with scale.client(args.workers, args.scheduler) as c:
+                    done = scale.run_dask(args.input, results, c, units=args.units,
+                                          partition=args.partition, progress=show,
+                                          lay=lay)  # fmt: skip
+            if done.tasks == 0:
+                raise UserError(_no_tasks(args))
     except ValueError as exc:  # a line or row that is not a task file's
         raise UserError(f"{args.input}: {exc}") from None
-    if not args.quiet or done.analysed == 0:
+    except OSError as exc:  # this run's own files are the output's
+        if exc.filename is None or not _is_output_side(exc.filename, args.output):
+            raise
+        where = Path(args.output).absolute().parent
+        raise UserError(
+            f"{args.output}: cannot write: {exc.strerror or exc} (a file in {where})"
+        ) from None
+    if done.analysed == 0:  # every task's error is in the output, the first one here
+        print(
+            f"ssp: {args.input}: 0 tasks analysed, {done.failed} failed "
+            f"({_first_error(Path(args.output))}) -> {args.output}",
+            file=sys.stderr,
+        )
+        return EXIT_INVALID
+    if not args.quiet:
         print(
             f"ssp: {done.analysed} tasks analysed, {done.failed} failed -> {args.output}",
             file=sys.stderr,
         )
-    return 0 if done.analysed > 0 else EXIT_INVALID
+    return 0
+
+
+def _no_tasks(args: argparse.Namespace) -> str:
+    what = "is empty" if Path(args.input).stat().st_size == 0 else "holds no task"
+    return f"{args.input}: the file {what}; {args.output} not written"
+
+
+def _first_error(results: Path) -> str:
+    """The first row's task and error of a results file whose every row failed."""
+    from ssp_core.interop import tables
+
+    k = tables.kind(results)
+    if k == "parquet":
+        import pyarrow.parquet as pq
+
+        first = pq.ParquetFile(results).read_row_group(0, columns=["index", "error"])
+        index, error = first.column("index")[0].as_py(), first.column("error")[0].as_py()
+    elif k == "csv":
+        import csv
+
+        with open(results, newline="", encoding="utf-8") as f:
+            row = next(csv.DictReader(f))
+        index, error = row["index"], row["error"]
+    else:
+        with open(results, "rb") as f:
+            row = orjson.loads(f.readline())
+        index, error = row["index"], row["error"]
+    return f"task {index}: {error}"
+
+
+def _is_output_side(filename: str | bytes | int, output: str) -> bool:
+    """Whether ``filename`` is one of the files a run writes beside ``output``: its
+    temporary results (scale.atomic: ``.STEM.PID.partial.EXT``, one inside the other)
+    and their parts."""
+    if not isinstance(filename, str):
+        return False
+    out = Path(output).absolute()
+    stem = out.stem.lstrip(".") + "."
+    path = Path(filename).absolute()
+    return any(
+        p.parent == out.parent and p.name[:1] == "." and p.name.lstrip(".").startswith(stem)
+        for p in (path, *path.parents)
+    )
 
 
 def cmd_import(args: argparse.Namespace) -> int:
@@ -494,7 +561,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("-o", "--output", required=True)
     b.add_argument(
         "--workers",
-        type=int,
+        type=_positive_int,
         default=None,
         help="Dask LocalCluster workers (default: every core, for an input of more than "
         "20 000 tasks; a smaller one runs in this process)",

@@ -31,6 +31,7 @@ from ..data import constants as K
 from ..errors import FormatError, InvalidInput
 from ..posture import LEFT, RIGHT, limb_direction, trunk_axes
 from ..task import Task
+from .tables import decimal
 
 MAGIC = "3DSSPPBATCHFILE"
 
@@ -149,6 +150,10 @@ _STATE_RECORDS = ("ANT", "HAN", "SUP")
 #: a quoted text field (its quotes stripped: group 1), a "#", or a plain token; a quote
 #: left open runs to the end of its line
 _TOKEN = re.compile(r'"([^"]*)"?|#|[^\s#"]+')
+#: the line ends of a batch file: CR LF, LF or a lone CR, and nothing else (str.splitlines
+#: also ends a line at a form feed, U+0085, U+2028, …, which a quoted text may hold and
+#: which would shift every later line number)
+_LINE_END = re.compile(r"\r\n|\r|\n")
 #: the DES record's text fields, in order (3DSSPP's task description)
 DES_TEXT_FIELDS = ("task_name", "analyst", "comments", "company")
 
@@ -211,7 +216,7 @@ class _State:
 def records(text: str) -> tuple[list[_Record], list[Problem]]:
     """The records of a batch file; NotABatchFile if its first token is not the magic."""
     tokens: list[tuple[int, str, bool]] = []  # (line, token, quoted)
-    for n, text_line in enumerate(text.splitlines(), start=1):
+    for n, text_line in enumerate(_LINE_END.split(text), start=1):
         # "#" is a token of its own wherever it stands: it ends a record even when
         # written against a field ("90#", "3DSSPPBATCHFILE#"); inside quotes it is text
         for m in _TOKEN.finditer(text_line):
@@ -252,10 +257,11 @@ def records(text: str) -> tuple[list[_Record], list[Problem]]:
 def _numbers(rec: _Record) -> list[float]:
     out = []
     for k, tok in enumerate(rec.fields, start=1):
-        try:
-            v = float(tok)
-        except ValueError:
-            raise FormatError(f"field {k} is {tok[:20]!r}, not a number") from None
+        # a plain ASCII decimal: float() would also read "1_0" as 10 and "\uff11" as 1
+        number = decimal(tok)
+        if number is None:
+            raise FormatError(f"field {k} is {tok[:20]!r}, not a number")
+        v = float(number)
         if not math.isfinite(v):
             raise FormatError(f"field {k} is {tok[:20]!r}, not a finite number")
         out.append(v)
@@ -388,6 +394,7 @@ class _Reader:
     def ant(self, rec: _Record, v: list[float]) -> None:
         sex = _code(v[0], _SEXES, "the sex code")
         code = v[1]
+        self.state.messages.pop("ant", None)
         if code == 3:
             if len(v) != 4:
                 raise FormatError("percentile code 3 (data entry) needs height and weight")
@@ -400,6 +407,12 @@ class _Reader:
         else:
             pct = _code(code, _PERCENTILES, "the percentile code")
             self.state.subject = {"sex": sex, "percentile": pct}
+            if len(v) == 4:  # 3DSSPP too reads them only for code 3 (data entry)
+                self.state.messages["ant"] = (
+                    f"ANT on line {rec.line}: percentile code {code:g} is the {pct:g}th "
+                    f"percentile; the height {v[2]:g} and weight {v[3]:g} given with it are "
+                    "not used (only code 3, data entry, uses them)"
+                )
         self.state.subject_line = rec.line
 
     def joa(self, rec: _Record, v: list[float]) -> None:
@@ -572,9 +585,10 @@ class _Reader:
                 self.end_frame()
                 number = None
                 if rec.fields:
-                    try:
-                        number = int(rec.fields[0])
-                    except ValueError:
+                    value = decimal(rec.fields[0])
+                    if isinstance(value, int):
+                        number = value
+                    else:
                         self.problem(
                             rec,
                             rec.line,
