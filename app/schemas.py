@@ -27,7 +27,7 @@ from ssp_core.encode import WARNING_CODES
 from ssp_core.limits import VERDICTS
 from ssp_core.linkage import JOINTS
 from ssp_core.lowback.schultz import MUSCLE_NAMES
-from ssp_core.motion import Motion  # noqa: F401  (re-exported: a request body)
+from ssp_core.motion import Motion
 from ssp_core.task import (  # noqa: F401  (re-exported: the request bodies)
     CustomLimits,
     HandLoad,
@@ -73,6 +73,10 @@ def _as_given(value: Any) -> Any:
 
 # Documented as a Task, validated later one by one, so that a bad item fails alone.
 DeferredTask = Annotated[Any, PlainValidator(_as_given, json_schema_input_type=Task)]
+# Documented as a Motion, validated by the route (app.routes.motions.validated_motion):
+# its 422 is built from the first errors alone, where FastAPI made a Python object of
+# every one (a million unknown keys held the event loop ~20 s)
+DeferredMotion = Annotated[Any, PlainValidator(_as_given, json_schema_input_type=Motion)]
 
 
 class Batch(BaseModel):

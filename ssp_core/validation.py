@@ -381,5 +381,31 @@ def validate(model: type[M], data: Any, prefix: tuple[str | int, ...] = ()) -> M
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        errors = pydantic_errors(exc.errors(include_url=False), model, prefix)
+        errors = pydantic_errors(first_errors(exc), model, prefix)
         raise InvalidInput.of(errors, raised=exc.error_count()) from None
+
+
+# Past this many errors only the first are made into Python objects: pydantic-core finds
+# an error in ~1 µs, but ``errors()`` builds each as dicts (~2.5 µs), so a body of a
+# million unknown keys took seconds before its 422 (its JSON, built in Rust, ~0.3 µs).
+_FEW_ERRORS = 4 * MAX_FIELD_ERRORS
+_ERROR_SEPARATOR = '},{"type":'  # between two errors of ValidationError.json() (a quote
+# inside a message is escaped there, so the separator cannot occur within one)
+
+
+def first_errors(exc: ValidationError) -> list[Any]:
+    """``exc.errors(include_url=False)``, or its first ``_FEW_ERRORS`` when it has more
+    (the rest are only counted: ``exc.error_count()``)."""
+    if exc.error_count() <= _FEW_ERRORS:
+        return exc.errors(include_url=False)
+    text = exc.json(include_url=False)
+    cut, at = 0, 0
+    for _ in range(_FEW_ERRORS):
+        at = text.find(_ERROR_SEPARATOR, cut)
+        if at < 0:
+            break
+        cut = at + 1
+    head: list[Any] = orjson.loads(text[:cut] + "]" if at >= 0 else text)
+    for e in head:
+        e["loc"] = tuple(e["loc"])
+    return head

@@ -197,3 +197,54 @@ def test_standalone_l4l5_checks_its_inputs() -> None:
     with pytest.raises(InvalidInput) as info:
         l4l5_distribution([0, 0, math.nan], [-49, 0, 0], 0.22, 0.32)
     assert info.value.pointer == "/force_n/2"
+
+
+def test_a_body_of_many_errors_lists_the_first_exactly_as_pydantic_does() -> None:
+    """Past a few hundred errors only the first are built (from ValidationError.json()):
+    they are pydantic's own first errors, field by field, and all of them are counted."""
+    import copy
+
+    from pydantic import ValidationError
+
+    from app import examples
+    from ssp_core.motion import Motion
+    from ssp_core.validation import _FEW_ERRORS, first_errors
+
+    m = copy.deepcopy(examples.LANDMARK_MOTION)
+    # unknown keys spread over the frames, and a value with a quote and braces in it
+    for k, frame in enumerate(m["frames"][:20]):
+        frame.update({f'k{i}"}},{{"type":': i for i in range(50)})
+        frame["landmarks"]["right_hand"] = [1.0, 2.0] if k % 2 else "x"
+    try:
+        Motion.model_validate(m)
+    except ValidationError as exc:
+        assert exc.error_count() > _FEW_ERRORS
+        full = exc.errors(include_url=False)
+        head = first_errors(exc)
+    assert len(head) == _FEW_ERRORS
+    for a, b in zip(full, head, strict=False):
+        assert (a["type"], tuple(a["loc"]), a["msg"], a.get("ctx")) == (
+            b["type"], b["loc"], b["msg"], b.get("ctx")
+        )  # fmt: skip
+
+
+def test_a_motion_of_a_great_many_unknown_keys_is_one_short_422(client) -> None:
+    """Nested unknown keys (not the top level, which is screened before validation) are
+    answered with the first MAX_FIELD_ERRORS of them, all counted."""
+    import copy
+
+    from app import examples
+    from ssp_core.validation import MAX_FIELD_ERRORS
+
+    m = copy.deepcopy(examples.LANDMARK_MOTION)
+    m["frames"][0]["landmarks"] = {**m["frames"][0]["landmarks"],
+                                   **{f"k{i}": 1 for i in range(20_000)}}  # fmt: skip
+    r = client.post("/v1/motions", json=m)
+    assert r.status_code == 422, r.text[:300]
+    body = r.json()
+    assert len(body["errors"]) == MAX_FIELD_ERRORS
+    assert body["errors"][0]["pointer"].startswith("/frames/0/landmarks/k")
+    assert body["detail"] == (
+        f"more than {MAX_FIELD_ERRORS} fields failed validation; "
+        f"the first {MAX_FIELD_ERRORS} are in errors"
+    )

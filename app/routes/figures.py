@@ -23,6 +23,7 @@ from .motions import (
     analysed_motion,
     csv_motion_body,
     screen_frame_count,
+    validated_motion,
 )
 
 # (MotionRoute: the motion figure, like POST /v1/motions, refuses the CSV body's query
@@ -108,7 +109,7 @@ MOTION_PATH = "/v1/figures/motion"
 )
 async def motion_figure(
     request: Request,
-    motion: Annotated[schemas.Motion, Body(openapi_examples=MOTION_EXAMPLES)],
+    motion: Annotated[schemas.DeferredMotion, Body(openapi_examples=MOTION_EXAMPLES)],
     *,
     csv: Annotated[CsvMotionQuery, Query()],  # read by csv_motion_body; listed for the docs
 ) -> Response:
@@ -116,7 +117,7 @@ async def motion_figure(
     one), answered as a figure of its series instead of JSON. The body may also be
     `text/csv`, one row per frame, with the frame rate, subject and lab frame in the
     query (`rate_hz` required), as for `POST /v1/motions`."""
-    svg = await analysed_motion(request, motion, motion_svg)  # drawn from the typed result
+    svg = await analysed_motion(request, validated_motion(motion), motion_svg)  # typed result
     return Response(svg, media_type=SVG_MEDIA_TYPE)
 
 

@@ -14,7 +14,7 @@ from ssp_core import motion as motion_mod
 from ssp_core import parallel
 from ssp_core.data import constants as K
 from ssp_core.interop import textfile
-from ssp_core.validation import MESSAGES
+from ssp_core.validation import MESSAGES, validate
 
 from .. import motion_schemas, schemas
 from ..compute import run_chunks, run_core, settings_of
@@ -310,7 +310,7 @@ def _analysed(prep: motion_mod.Prepared, parts: list[Any]) -> motion_mod.MotionA
 )
 async def analyze_motion(
     request: Request,
-    motion: Annotated[schemas.Motion, Body(openapi_examples=MOTION_EXAMPLES)],
+    motion: Annotated[schemas.DeferredMotion, Body(openapi_examples=MOTION_EXAMPLES)],
     include: Annotated[Literal["frames"] | None, Query(description=INCLUDE_TEXT)] = None,
     *,
     csv: Annotated[CsvMotionQuery, Query()],  # read by csv_motion_body; listed for the docs
@@ -333,7 +333,13 @@ async def analyze_motion(
     the query (`rate_hz` required).
     """
     detail = include == "frames"
-    return JSONResponse(await motion_result(request, motion, detail))
+    return JSONResponse(await motion_result(request, validated_motion(motion), detail))
+
+
+def validated_motion(body: Any) -> schemas.Motion:
+    """The motion of a request's body, or the 422 naming its bad fields (the first
+    MAX_FIELD_ERRORS of them, built from the first errors alone: ssp_core.validation)."""
+    return validate(schemas.Motion, body)
 
 
 def _check_frame_limit(request: Request, n: int) -> None:
