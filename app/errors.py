@@ -22,7 +22,6 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.responses import Response
 
 from ssp_core import InvalidInput
-from ssp_core.data import constants as K
 from ssp_core.validation import (
     MAX_FIELD_ERRORS,
     fmt,
@@ -249,12 +248,7 @@ def request_validation_errors(
         if entry["pointer"] == "" and entry["message"] == "is required":
             entry["message"] = "a request body is required"
             entry["accepted"] = "a JSON object"
-        if entry["pointer"] == "/frames" and entry["message"].startswith("has too"):
-            # a motion's frames: the service's limit (a setting), not the model's
-            limit = getattr(getattr(request.app.state, "settings", None), "motion_max_frames", 0)
-            if limit:
-                entry["accepted"] = f"{K.MOTION_FRAMES_RANGE[0]} to {limit} frames"
-        out.append(dict(entry))
+        out.append(dict(entry))  # (a motion's frame count: app.routes.motions.validated_motion)
     return out
 
 

@@ -117,7 +117,9 @@ async def motion_figure(
     one), answered as a figure of its series instead of JSON. The body may also be
     `text/csv`, one row per frame, with the frame rate, subject and lab frame in the
     query (`rate_hz` required), as for `POST /v1/motions`."""
-    svg = await analysed_motion(request, validated_motion(motion), motion_svg)  # typed result
+    svg = await analysed_motion(
+        request, validated_motion(request, motion), motion_svg
+    )  # typed result
     return Response(svg, media_type=SVG_MEDIA_TYPE)
 
 

@@ -15,6 +15,7 @@ from ssp_core import parallel
 from ssp_core.data import constants as K
 from ssp_core.interop import textfile
 from ssp_core.validation import MESSAGES, validate
+from ssp_core.validation import field_error as core_field_error
 
 from .. import motion_schemas, schemas
 from ..compute import run_chunks, run_core, settings_of
@@ -333,13 +334,29 @@ async def analyze_motion(
     the query (`rate_hz` required).
     """
     detail = include == "frames"
-    return JSONResponse(await motion_result(request, validated_motion(motion), detail))
+    return JSONResponse(await motion_result(request, validated_motion(request, motion), detail))
 
 
-def validated_motion(body: Any) -> schemas.Motion:
+def validated_motion(request: Request, body: Any) -> schemas.Motion:
     """The motion of a request's body, or the 422 naming its bad fields (the first
-    MAX_FIELD_ERRORS of them, built from the first errors alone: ssp_core.validation)."""
-    return validate(schemas.Motion, body)
+    MAX_FIELD_ERRORS of them, built from the first errors alone: ssp_core.validation);
+    a count of frames out of range names the service's limit (a setting), not the
+    model's."""
+    try:
+        return validate(schemas.Motion, body)
+    except ssp_core.InvalidInput as exc:
+        limit = settings_of(request).motion_max_frames
+        if not any(e["pointer"] == "/frames" for e in exc.errors):
+            raise
+        errors = [
+            core_field_error(
+                e["pointer"], e["message"], f"{K.MOTION_FRAMES_RANGE[0]} to {limit} frames"
+            )
+            if e["pointer"] == "/frames" and e["message"].startswith("has too")
+            else e
+            for e in exc.errors
+        ]
+        raise ssp_core.InvalidInput.of(errors, exc.kind, exc.raised) from None
 
 
 def _check_frame_limit(request: Request, n: int) -> None:
