@@ -82,6 +82,10 @@ def test_one_empty_coordinate_nulls_that_coordinate_only(client) -> None:  # typ
     # "NA" is not a gap: refused, naming line and column (frame 3 is line 5)
     with pytest.raises(FormatError, match=r"^line 5, column right_hand_x: 'NA' is not a number"):
         frames.csv_frames(_lm_csv(cells={(3, "right_hand_x"): "NA"}), "mm")
+    # the batch files' one rule of a number: no full-width digits, no 1_000 (float takes both)
+    for odd in ("１２", "1_000"):
+        with pytest.raises(FormatError, match=f"^line 5, column right_hand_x: '{odd}' is not a"):
+            frames.csv_frames(_lm_csv(cells={(3, "right_hand_x"): odd}), "mm")
 
 
 # --- 5, 9, 10: cells and rows ---------------------------------------------------------------

@@ -30,7 +30,6 @@ import csv
 import difflib
 import io
 import math
-import re
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -45,6 +44,7 @@ from ..extras import require
 from ..motion import HeldMass
 from ..task import HandLoad, HandLoads
 from . import textfile
+from .tables import DECIMAL, unflatten
 
 #: CSV columns of the landmark form, in LANDMARKS order, x y z each
 LANDMARK_COLUMNS: tuple[str, ...] = tuple(f"{n}_{ax}" for n in lm.LANDMARKS for ax in "xyz")
@@ -66,9 +66,6 @@ _FORM_WORDS = {
     "landmarks": "a column per landmark coordinate (right_hand_x, right_hand_y, …)",
     "posture": "a column per posture angle (trunk_flexion_deg, …)",
 }
-# a plain decimal number, as spreadsheets and exporters write them (float() would also
-# take "1_000", "infinity" and surrounding text it should not)
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _SCALE = {"m": 1.0, "mm": K.MM_PER_M}  # lab units per metre
 
 
@@ -205,7 +202,7 @@ def _number(cell: str, line: int, column: str, *, gap: bool, units: str) -> floa
             else "every posture angle needs a number"
         )
         raise FormatError(f"{where}: empty; {empty}")
-    if not _NUMBER.fullmatch(cell):
+    if not DECIMAL.fullmatch(cell):  # (tables: float() would take 1_000, infinity, １２)
         raise FormatError(
             f"{where}: {cell[:20]!r} is not a number"
             + (
@@ -228,18 +225,6 @@ def _number(cell: str, line: int, column: str, *, gap: bool, units: str) -> floa
                 f"{K.LANDMARK_COORDINATE_MAX_M:g} m; are the units {units}?)"
             )
     return value
-
-
-def _nested(values: Mapping[str, float | None]) -> dict[str, Any]:
-    """{dotted column: number} as the frame's JSON."""
-    out: dict[str, Any] = {}
-    for name, v in values.items():
-        node = out
-        *parents, leaf = name.split(".")
-        for key in parents:
-            node = node.setdefault(key, {})
-        node[leaf] = v
-    return out
 
 
 def csv_frames(text: str, units: str = "m") -> tuple[list[dict[str, Any]], str]:
@@ -310,7 +295,7 @@ def csv_frames(text: str, units: str = "m") -> tuple[list[dict[str, Any]], str]:
                 for c in LOAD_COLUMNS
                 if c in by_name
             }
-            frame.update(_nested(loads))
+            frame.update(unflatten(loads))  # (numbers already: kept as they are)
             frames.append(frame)
     except csv.Error as exc:  # e.g. a NUL byte, or a field past the csv module's limit
         raise FormatError(f"line {reader.line_num}: not readable as CSV ({exc})") from None
