@@ -17,7 +17,7 @@ import math
 from collections import Counter
 from collections.abc import Callable, Coroutine, Mapping
 from email.message import Message
-from typing import Any
+from typing import Any, NamedTuple
 
 import orjson
 from fastapi import Request, Response
@@ -326,7 +326,39 @@ PASS_THROUGH = (StarletteHTTPException, RequestValidationError, InvalidInput)
 # alone (the value is in ``request.state.body``). A FormatError of a reader is the
 # client's 422; any other exception of it is a bug (a 500).
 Reader = Callable[[bytes, Mapping[str, str]], Any]
-BODY_READERS: dict[str, tuple[str, Reader]] = {}
+
+
+class BodyReader(NamedTuple):
+    media_type: str
+    read: Reader
+    #: query parameters that describe a body of this type alone (name -> the JSON
+    #: body's field that says the same): with a JSON body each is a 422 naming it
+    own_query: Mapping[str, str] = {}
+
+
+BODY_READERS: dict[str, BodyReader] = {}
+
+
+def _refuse_own_query(request: Request, reader: BodyReader) -> None:
+    """A 422 for each of ``reader``'s own query parameters given with a JSON body (which
+    gives its own rate, subject, … : the parameter would be ignored without a word)."""
+    given = [n for n in dict.fromkeys(request.query_params) if n in reader.own_query]
+    if not given:
+        return
+    raise ProblemError(
+        VALIDATION,
+        validation_detail(len(given)),
+        [
+            field_error(
+                None,
+                f"is for a {reader.media_type} body; a JSON body gives its own "
+                f"({reader.own_query[n]})",
+                f"with a JSON body, {reader.own_query[n]} in the body, not {n} in the query",
+                parameter=n,
+            )
+            for n in given
+        ],
+    )
 
 
 def _media_type(request: Request) -> str:
@@ -404,14 +436,16 @@ class Route(APIRoute):
                 if takes_body or other is not None:
                     check_content_encoding(request)
                 if other is not None and not takes_body:
-                    _only(request, other[0])
-                    request = await _read(request, other[1], as_json=False)
-                elif other is not None and _media_type(request) == other[0]:
-                    _utf8_only(request, other[0])
-                    request = await _read(request, other[1], as_json=True)
+                    _only(request, other.media_type)
+                    request = await _read(request, other.read, as_json=False)
+                elif other is not None and _media_type(request) == other.media_type:
+                    _utf8_only(request, other.media_type)
+                    request = await _read(request, other.read, as_json=True)
                 else:
                     if takes_body:
-                        check_content_type(request, other[0] if other is not None else None)
+                        check_content_type(request, other.media_type if other else None)
+                    if other is not None:
+                        _refuse_own_query(request, other)
                     request = JSONBodyRequest(request.scope, request.receive)
                 return await handler(request)
             except PASS_THROUGH:

@@ -15,20 +15,18 @@ from ..examples import ANALYSIS_EXAMPLES, MOTION_EXAMPLES
 from ..figures import SVG_MEDIA_TYPE, motion_svg, posture_svg
 from ..metrics import Metrics
 from ..openapi import problem_responses
-from ..routing import BODY_READERS
+from ..routing import BODY_READERS, BodyReader, Route
 from .motions import (
     CSV_BODY_DOC,
+    CSV_QUERY_FIELDS,
     CsvMotionQuery,
-    MotionRoute,
     analysed_motion,
     csv_motion_body,
     screen_frame_count,
     validated_motion,
 )
 
-# (MotionRoute: the motion figure, like POST /v1/motions, refuses the CSV body's query
-# parameters with a JSON body; for the posture figure it is a plain Route)
-router = APIRouter(prefix="/v1", tags=["figures"], route_class=MotionRoute)
+router = APIRouter(prefix="/v1", tags=["figures"], route_class=Route)
 
 PATH = "/v1/figures/posture"
 SVG_EXAMPLE = (
@@ -123,4 +121,4 @@ async def motion_figure(
     return Response(svg, media_type=SVG_MEDIA_TYPE)
 
 
-BODY_READERS[MOTION_PATH] = ("text/csv", csv_motion_body)
+BODY_READERS[MOTION_PATH] = BodyReader("text/csv", csv_motion_body, CSV_QUERY_FIELDS)

@@ -23,7 +23,7 @@ from ..errors import (
 )
 from ..metrics import Metrics
 from ..openapi import problem_responses
-from ..routing import BODY_READERS, JSONResponse, Route
+from ..routing import BODY_READERS, BodyReader, JSONResponse, Route
 from .analyses import CSV_MEDIA_TYPE, batch_csv, batch_items, refuse_unused, wants_csv
 
 router = APIRouter(prefix="/v1", tags=["imports"], route_class=Route)
@@ -191,4 +191,4 @@ async def import_3dsspp(
     return Response(orjson.dumps(head)[:-1] + b"," + items[1:], media_type="application/json")
 
 
-BODY_READERS[PATH] = ("text/plain", _text)
+BODY_READERS[PATH] = BodyReader("text/plain", _text)

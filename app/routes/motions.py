@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Coroutine, Mapping
+from collections.abc import Callable, Mapping
 from typing import Annotated, Any, Literal, TypeVar
 
 from fastapi import APIRouter, Body, Depends, Query, Request, Response
@@ -14,13 +14,12 @@ from ssp_core import motion as motion_mod
 from ssp_core import parallel
 from ssp_core.data import constants as K
 from ssp_core.interop import textfile
-from ssp_core.validation import MESSAGES, validate
 from ssp_core.validation import field_error as core_field_error
+from ssp_core.validation import message, validate
 
 from .. import motion_schemas, schemas
 from ..compute import run_chunks, run_core, settings_of
 from ..errors import (
-    INVALID_ENCODING,
     MOTION_TOO_LARGE,
     VALIDATION,
     ProblemError,
@@ -31,7 +30,7 @@ from ..errors import (
 from ..examples import MOTION_EXAMPLES
 from ..metrics import Metrics
 from ..openapi import problem_responses
-from ..routing import BODY_READERS, JSONResponse, Route, check_content_type
+from ..routing import BODY_READERS, BodyReader, JSONResponse, Route
 
 T = TypeVar("T")
 CSV_MEDIA_TYPE = "text/csv"
@@ -42,7 +41,7 @@ class CsvMotionQuery(BaseModel):
     schema (FastAPI lists its fields as the operation's query parameters) and for the
     conversion (:func:`csv_motion_body` validates the query with it, so that a bad value
     is the same 422 naming the parameter as FastAPI gives). With a JSON body these
-    parameters are refused (:class:`MotionRoute`): the body gives its own."""
+    parameters are refused (``BodyReader.own_query``): the body gives its own."""
 
     rate_hz: float | None = Field(
         default=None,
@@ -94,15 +93,15 @@ class CsvMotionQuery(BaseModel):
             errors = []
             for e in exc.errors():
                 name = str(e["loc"][0]) if e["loc"] else ""
-                message = MESSAGES.get(e["type"]) or e["msg"]
+                text = message(e["type"], e)  # the service's words, as for the body's
                 if name == "up" and isinstance(e.get("input"), str):
-                    message = f"{e['input']!r} {message}" + (
+                    text = f"{e['input']!r} {text}" + (
                         " (a '+' in a query string is read as a space: send it as %2B, "
                         "up=%2Bz or up=%2By)"
                         if e["input"].startswith(" ")
                         else ""
                     )
-                errors.append(field_error(None, message, parameter_accepted(e), parameter=name))
+                errors.append(field_error(None, text, parameter_accepted(e), parameter=name))
             raise ProblemError(VALIDATION, validation_detail(len(errors)), errors) from None
 
 
@@ -184,7 +183,7 @@ def _smoothing(q: CsvMotionQuery, given: Mapping[str, str]) -> dict[str, Any] | 
 def csv_motion_body(body: bytes, query: Mapping[str, str]) -> dict[str, Any]:
     """A text/csv motion (the body and the request's query) as the JSON motion request's
     value; FormatError says what is wrong with the body, a 422 naming the parameter what
-    is wrong with the query, a 400 a body that is not UTF-8 (as for JSON)."""
+    is wrong with the query (a body that is not UTF-8 is routing's 400, as for JSON)."""
     from ssp_core.interop import frames as frames_mod
 
     q = CsvMotionQuery.of(query)
@@ -203,63 +202,10 @@ def csv_motion_body(body: bytes, query: Mapping[str, str]) -> dict[str, Any]:
             ],
         )
     smoothing = _smoothing(q, query)
-    try:
-        csv_text = textfile.decode(body)
-    except UnicodeDecodeError as exc:
-        raise ProblemError(
-            INVALID_ENCODING,
-            f"byte {exc.start} of the body is not valid UTF-8",
-            [field_error("", "is not valid UTF-8", "CSV text encoded in UTF-8")],
-        ) from None
+    csv_text = textfile.decode(body)  # UTF-8: checked, a 400 otherwise (routing._read)
     subject = {"sex": q.sex, "percentile": q.percentile}
     lab = {k: getattr(q, k) for k in ("up", "units") if k in query}
     return frames_mod.csv_request(csv_text, q.rate_hz, subject, lab, smoothing)
-
-
-def _media_type(request: Request) -> str:
-    return request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
-
-
-def check_json_motion_request(request: Request) -> None:
-    """For a motion operation's request whose body is not text/csv: the 415 of a body
-    that is not JSON either, then a 422 for each text/csv query parameter given (a JSON
-    body gives its own rate, subject, lab frame and smoothing; the parameter would
-    otherwise be ignored without a word)."""
-    check_content_type(request, CSV_MEDIA_TYPE)
-    given = [n for n in dict.fromkeys(request.query_params) if n in CSV_QUERY_FIELDS]
-    if given:
-        raise ProblemError(
-            VALIDATION,
-            validation_detail(len(given)),
-            [
-                field_error(
-                    None,
-                    f"is for a {CSV_MEDIA_TYPE} body; a JSON body gives its own "
-                    f"({CSV_QUERY_FIELDS[n]})",
-                    f"with a JSON body, {CSV_QUERY_FIELDS[n]} in the body, not {n} in the query",
-                    parameter=n,
-                )
-                for n in given
-            ],
-        )
-
-
-class MotionRoute(Route):
-    """A :class:`~app.routing.Route` that, for an operation taking a text/csv motion
-    (``BODY_READERS``), checks a request of any other body first
-    (:func:`check_json_motion_request`)."""
-
-    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
-        handler = super().get_route_handler()
-
-        async def route_handler(request: Request) -> Response:
-            other = BODY_READERS.get(self.path_format)
-            takes_csv = other is not None and other[0] == CSV_MEDIA_TYPE
-            if takes_csv and _media_type(request) != CSV_MEDIA_TYPE:
-                check_json_motion_request(request)
-            return await handler(request)
-
-        return route_handler
 
 
 async def screen_frame_count(request: Request) -> None:
@@ -277,7 +223,7 @@ async def screen_frame_count(request: Request) -> None:
 router = APIRouter(
     prefix="/v1",
     tags=["motions"],
-    route_class=MotionRoute,
+    route_class=Route,
     dependencies=[Depends(screen_frame_count)],
 )
 
@@ -419,4 +365,4 @@ async def analysed_motion(
     return result
 
 
-BODY_READERS["/v1/motions"] = (CSV_MEDIA_TYPE, csv_motion_body)
+BODY_READERS["/v1/motions"] = BodyReader(CSV_MEDIA_TYPE, csv_motion_body, CSV_QUERY_FIELDS)
