@@ -103,37 +103,38 @@ def parse_json(body: bytes) -> Any:
 
 
 @functools.lru_cache(maxsize=256)
+def _content_type(value: str) -> tuple[str, str, str | None]:
+    """A Content-Type value's (main type, subtype, charset as given or None), lower case
+    but the charset. (Parsed once per distinct value: email's parser costs more than the
+    checks that read it.)"""
+    message = Message()
+    message["content-type"] = value
+    charset = message.get_param("charset")
+    return (
+        message.get_content_maintype(),
+        message.get_content_subtype(),
+        None if charset is None else str(charset),
+    )
+
+
+def _utf8(charset: str | None) -> bool:
+    return charset is None or charset.lower() in ("utf-8", "utf8")
+
+
 def _json_charset(value: str) -> str | None:
     """For a Content-Type value: "" if it declares JSON in UTF-8, the charset if it
-    declares JSON in another, None if it is not JSON. (Parsed once per distinct value:
-    email's parser costs more than the rest of the check.)"""
-    message = Message()
-    message["content-type"] = value
-    subtype = message.get_content_subtype()
-    if message.get_content_maintype() != "application" or not (
-        subtype == "json" or subtype.endswith("+json")
-    ):
+    declares JSON in another, None if it is not JSON."""
+    main, subtype, charset = _content_type(value)
+    if main != "application" or not (subtype == "json" or subtype.endswith("+json")):
         return None
-    charset = message.get_param("charset")
-    if charset is None or str(charset).lower() in ("utf-8", "utf8"):
-        return ""
-    return str(charset)
-
-
-@functools.lru_cache(maxsize=256)
-def _charset(value: str) -> str | None:
-    """A Content-Type value's charset parameter (lower case), None if it gives none."""
-    message = Message()
-    message["content-type"] = value
-    charset = message.get_param("charset")
-    return None if charset is None else str(charset).lower()
+    return "" if _utf8(charset) else charset
 
 
 def _utf8_only(request: Request, media_type: str) -> None:
     """415 when a text body (``media_type``) declares a charset other than UTF-8: it would
     be read as UTF-8 all the same (a Latin-1 file's accents misread, or refused as bytes)."""
-    charset = _charset(request.headers.get("content-type", ""))
-    if charset is None or charset in ("utf-8", "utf8"):
+    charset = _content_type(request.headers.get("content-type", ""))[2]
+    if _utf8(charset):
         return
     raise ProblemError(
         UNSUPPORTED_MEDIA_TYPE,
@@ -276,19 +277,19 @@ def _query_names(d: Dependant) -> set[str]:
 def check_query_names(request: Request, known: list[str]) -> None:
     """422 naming every query parameter the operation does not have (a misspelt or
     misplaced one would otherwise be ignored without a word)."""
-    names = [k for k, _ in request.query_params.multi_items()]  # each time it is given
-    unknown = [name for name in dict.fromkeys(names) if name not in known]
+    if not request.scope.get("query_string"):
+        return  # (most requests: nothing to parse)
+    counts = Counter(k for k, _ in request.query_params.multi_items())  # each time given
+    unknown = [name for name in counts if name not in known]
     if not unknown:
-        repeated = [name for name, n in Counter(names).items() if n > 1]
+        repeated = {name: n for name, n in counts.items() if n > 1}
         if repeated:  # which one would count is a guess: the last, silently, before
             raise ProblemError(
                 VALIDATION,
                 validation_detail(len(repeated)),
                 [
-                    field_error(
-                        None, f"is given {Counter(names)[name]} times", "once", parameter=name
-                    )
-                    for name in repeated[:MAX_FIELD_ERRORS]
+                    field_error(None, f"is given {n} times", "once", parameter=name)
+                    for name, n in list(repeated.items())[:MAX_FIELD_ERRORS]
                 ],
             )
         return
