@@ -44,7 +44,7 @@ from ..extras import require
 from ..motion import HeldMass
 from ..task import HandLoad, HandLoads
 from . import textfile
-from .tables import DECIMAL, unflatten
+from .tables import DECIMAL, EXCEL_CSV, separator_of, unflatten
 
 #: CSV columns of the landmark form, in LANDMARKS order, x y z each
 LANDMARK_COLUMNS: tuple[str, ...] = tuple(f"{n}_{ax}" for n in lm.LANDMARKS for ax in "xyz")
@@ -119,11 +119,10 @@ def _unknown_words(unknown: Sequence[str], known: Sequence[str]) -> str:
 def _header(header: list[str], line: int) -> tuple[list[str], str]:
     """The header's column names (surrounding spaces dropped) and the form they give;
     FormatError saying what is wrong with it."""
-    if len(header) == 1 and ("\t" in header[0] or ";" in header[0]):
-        sep = "tabs" if "\t" in header[0] else "semicolons"
+    sep = separator_of(header)
+    if sep is not None:
         raise FormatError(
-            f"line {line} is separated by {sep}; ssp reads comma-separated values (in Excel: "
-            'save as "CSV UTF-8 (Comma delimited)")'
+            f"line {line} is separated by {sep}s; ssp reads comma-separated values ({EXCEL_CSV})"
         )
     names = [h.strip() for h in header]
     twice = [n for n, c in Counter(n for n in names if n).items() if c > 1]

@@ -183,6 +183,17 @@ def _overlap(name: str, row: Iterable[str]) -> str:
 EXCEL_CSV = 'in Excel, save as "CSV UTF-8 (Comma delimited)"'
 
 
+def separator_of(header: Sequence[str]) -> str | None:
+    """ "semicolon" or "tab" when a CSV's header, read as comma-separated, is one cell
+    holding that separator (a file Excel wrote in a locale whose lists use it); else
+    None. The batch and the motion readers both refuse such a file, saying so."""
+    if len(header) == 1:
+        for sep, name in ((";", "semicolon"), ("\t", "tab")):
+            if sep in header[0]:
+                return name
+    return None
+
+
 def check_columns(names: Sequence[str], what: str = "the header") -> None:
     """FormatError unless ``names`` are a task table's columns: each named (without blanks
     around the name), once, no part of a dotted name empty, and none also the start of
@@ -339,13 +350,12 @@ def _csv_header(rows: Iterator[tuple[int, list[str]]]) -> tuple[str, ...] | None
     """A CSV's header (its first record that is not an empty line), checked
     (:func:`check_columns`); None if the file has no record."""
     for line, row in rows:
-        if len(row) == 1:
-            for sep, name in ((";", "semicolon"), ("\t", "tab")):
-                if sep in row[0]:
-                    raise FormatError(
-                        f"line {line}, the header: no commas but {name}s: the file looks "
-                        f"{name}-separated; ssp reads comma-separated values ({EXCEL_CSV})"
-                    )
+        name = separator_of(row)
+        if name is not None:
+            raise FormatError(
+                f"line {line}, the header: no commas but {name}s: the file looks "
+                f"{name}-separated; ssp reads comma-separated values ({EXCEL_CSV})"
+            )
         check_columns(row, f"line {line}, the header")
         return tuple(row)
     return None
