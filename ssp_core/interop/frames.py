@@ -220,8 +220,9 @@ def _number(cell: str, line: int, column: str, *, gap: bool, units: str) -> floa
         if abs(value) > bound:
             raise FormatError(
                 f"{where}: {cell[:20]} {units} is more than {bound:g} {units} from the lab "
-                f"origin (accepted: coordinates within ±{bound:g} {units}, "
-                f"{K.LANDMARK_COORDINATE_MAX_M:g} m; are the units {units}?)"
+                f"origin (accepted: coordinates within ±{bound:g} {units}"
+                + (f", {K.LANDMARK_COORDINATE_MAX_M:g} m" if units != "m" else "")
+                + f"; are the units {units}?)"
             )
     return value
 
